@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import json
+import os
 import pickle
+import shutil
+import subprocess
+import sys
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -98,3 +104,45 @@ def test_eight_threads_share_one_table(options):
 
 def test_warm_up_runs():
     hermite.warm_up()
+
+
+def test_imports_and_computes_where_no_numba_cache_is_writable(tmp_path):
+    """An installed, read-only package: numba finds no cache directory and hermite still works.
+
+    numba looks in NUMBA_CACHE_DIR, then ``__pycache__`` beside the source, then the user cache
+    directory. Each is made impossible to create (a regular file stands where a directory must
+    go), which fails even for root, who ignores permission bits.
+    """
+    package = tmp_path / "site" / "hermite"
+    shutil.copytree(
+        Path(hermite.__file__).parent, package, ignore=shutil.ignore_patterns("__pycache__")
+    )
+    (package / "__pycache__").write_text("not a directory")
+    blocker = tmp_path / "blocker"
+    blocker.write_text("not a directory")
+    env = {key: value for key, value in os.environ.items() if not key.startswith("NUMBA_CACHE")}
+    env |= {
+        "PYTHONPATH": str(package.parent),
+        "PYTHONDONTWRITEBYTECODE": "1",
+        "NUMBA_CACHE_DIR": str(blocker / "numba"),
+        "XDG_CACHE_HOME": str(blocker / "cache"),
+        "HOME": str(blocker),
+    }
+    script = (
+        "import json, hermite, hermite._jit as jit\n"
+        "table = hermite.ArcLengthTable(hermite.catmull_rom([[0, 0], [3, 0], [3, 4]]))\n"
+        "print(json.dumps([hermite.__file__, table.length, jit.cache_fallbacks]))\n"
+    )
+    completed = subprocess.run(
+        [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert completed.returncode == 0, completed.stderr
+    location, length, fallbacks = json.loads(completed.stdout)
+    assert Path(location).parent == package
+    expected = hermite.ArcLengthTable(hermite.catmull_rom([[0, 0], [3, 0], [3, 4]])).length
+    assert length == pytest.approx(expected, rel=1e-14)
+    if os.environ.get("NUMBA_DISABLE_JIT", "0") == "0":
+        assert "locate_segment" in fallbacks
+        assert "build_certified" in fallbacks
+    else:  # no compiling, so nothing to cache
+        assert fallbacks == []

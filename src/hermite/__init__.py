@@ -38,7 +38,10 @@ def warm_up() -> None:
     """Run every kind of kernel once, so the first real call in a game loop pays nothing extra.
 
     Importing hermite already compiles (or, with a warm numba cache, loads) the kernels, which
-    have explicit signatures; this also touches each code path once, on a tiny curve.
+    have explicit signatures; this also touches each code path once, on a tiny curve. Where no
+    numba cache directory is writable (a read-only install with no writable ``NUMBA_CACHE_DIR``
+    or user cache directory), the kernels are compiled without a cache, in every process: about
+    ten seconds at import, so set ``NUMBA_CACHE_DIR`` to a writable directory there.
 
     Examples
     --------

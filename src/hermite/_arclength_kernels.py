@@ -32,7 +32,8 @@ from hermite._arclength_reference import (
     MAX_DEPTH,
 )
 from hermite._arclength_reference import INVERSE_ORDER as _INVERSE_ORDER
-from hermite._spline_kernels import locate_segment, readonly_array
+from hermite._jit import kernel, readonly_array
+from hermite._spline_kernels import locate_segment
 from hermite._validation import FloatArray
 
 __all__ = [
@@ -51,7 +52,7 @@ _N_SEGMENTS, _DIM, _N_INTERVALS, _ORDER, _N_BUCKETS, _BUCKET_SCALE, _LENGTH, _CL
 _CERTIFIED, _OFF_COEF, _OFF_U, _OFF_S, _OFF_INV, _OFF_BUCKET, _OFF_SEGFIRST = range(8, 15)
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _unpack(buffer: FloatArray) -> tuple:  # type: ignore[type-arg]
     n_segments, dim, m = int(buffer[_N_SEGMENTS]), int(buffer[_DIM]), int(buffer[_N_INTERVALS])
     order, n_buckets = int(buffer[_ORDER]), int(buffer[_N_BUCKETS])
@@ -70,7 +71,7 @@ def _unpack(buffer: FloatArray) -> tuple:  # type: ignore[type-arg]
     return coefficients, u_nodes, s_nodes, inverse, buckets, segment_first
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@kernel(nogil=True, inline="always")
 def _speed(coefficients: FloatArray, segment: int, t: float) -> float:
     """|P'(t)| on one segment, by Horner on the derivative."""
     total = 0.0
@@ -81,9 +82,8 @@ def _speed(coefficients: FloatArray, segment: int, t: float) -> float:
     return math.sqrt(total)
 
 
-@nb.njit(
+@kernel(
     nb.types.Tuple((nb.float64[::1], nb.float64[::1]))(readonly_array(3), nb.int64),
-    cache=True,
     nogil=True,
 )
 def chord_nodes(coefficients: FloatArray, samples: int) -> tuple[FloatArray, FloatArray]:
@@ -112,7 +112,7 @@ def chord_nodes(coefficients: FloatArray, samples: int) -> tuple[FloatArray, Flo
     return u_nodes, s_nodes
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _push_halves(
     stack_a: FloatArray,
     stack_b: FloatArray,
@@ -131,21 +131,21 @@ def _push_halves(
     return top
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _grow(array: FloatArray, size: int) -> FloatArray:
     bigger = np.empty(size)
     bigger[: array.shape[0]] = array
     return bigger
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _grow_rows(array: FloatArray, rows: int) -> FloatArray:
     bigger = np.zeros((rows, array.shape[1]))
     bigger[: array.shape[0]] = array
     return bigger
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@kernel(nogil=True, inline="always")
 def _clenshaw_many(coefficients: FloatArray, x: FloatArray, upper: FloatArray,
                    lower: FloatArray, out: FloatArray) -> None:  # fmt: skip
     """Evaluate a Chebyshev series ``sum c_k T_k(x)`` at many points (Clenshaw), into ``out``.
@@ -167,7 +167,7 @@ def _clenshaw_many(coefficients: FloatArray, x: FloatArray, upper: FloatArray,
         out[p] = x[p] * upper[p] - lower[p] + coefficients[0]
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _invert_nodes(
     integral: FloatArray,
     node_s: FloatArray,
@@ -233,11 +233,10 @@ def _invert_nodes(
     out[0], out[n - 1] = -1.0, 1.0
 
 
-@nb.njit(
+@kernel(
     nb.types.Tuple((nb.float64[::1], nb.float64[::1], nb.float64[:, ::1], nb.float64[::1]))(
         readonly_array(3), nb.float64, nb.float64, nb.int64
     ),
-    cache=True,
     nogil=True,
 )
 def build_certified(
@@ -372,7 +371,7 @@ def build_certified(
     return u_nodes[: m + 1], s_nodes[: m + 1], inverse[:m], stats
 
 
-@nb.njit(nb.void(readonly_array(1), nb.float64, nb.float64[::1]), cache=True, nogil=True)
+@kernel(nb.void(readonly_array(1), nb.float64, nb.float64[::1]), nogil=True)
 def bucket_starts(s_nodes: FloatArray, scale: float, out: FloatArray) -> None:
     """Fill ``out[b]`` with the last interval ``j`` where ``s_nodes[j] <= b / scale``.
 
@@ -387,7 +386,7 @@ def bucket_starts(s_nodes: FloatArray, scale: float, out: FloatArray) -> None:
         out[b] = j
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@kernel(nogil=True, inline="always")
 def locate_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray, d: float) -> int:
     """Last interval ``j`` with ``s_nodes[j] <= d`` (``d`` already in [0, length]).
 
@@ -415,7 +414,7 @@ def locate_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray, d: f
     return low
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@kernel(nogil=True, inline="always")
 def _wrap(d: float, length: float, closed: bool, clamp: bool) -> float:
     """Wrap or clamp a distance into [0, length].
 
@@ -434,7 +433,7 @@ def _wrap(d: float, length: float, closed: bool, clamp: bool) -> float:
     return d
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@kernel(nogil=True, inline="always")
 def _param_linear(buckets: FloatArray, scale: float, u_nodes: FloatArray, s_nodes: FloatArray,
                   d: float) -> float:  # fmt: skip
     """Parameter at distance ``d`` in a chord table: linear within the interval."""
@@ -445,7 +444,7 @@ def _param_linear(buckets: FloatArray, scale: float, u_nodes: FloatArray, s_node
     return start + (u_nodes[j + 1] - start) * sigma
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@kernel(nogil=True, inline="always")
 def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
                      s_nodes: FloatArray, inverse: FloatArray, d: float) -> float:  # fmt: skip
     """Parameter at distance ``d`` in a certified table: the interval's Chebyshev inverse."""
@@ -469,7 +468,7 @@ def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
     return start + 0.5 * (u_nodes[j + 1] - start) * (x + 1.0)
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@kernel(nogil=True, inline="always")
 def _evaluate_by_distance(
     coefficients: FloatArray,
     u: float,
@@ -532,7 +531,7 @@ def _evaluate_by_distance(
 # kinds, even behind a loop-invariant branch, measured about twice as slow as either.
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _param_at_linear(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
     _, u_nodes, s_nodes, _, buckets, _ = _unpack(buffer)
     scale, length, closed = buffer[_BUCKET_SCALE], buffer[_LENGTH], buffer[_CLOSED] != 0.0
@@ -544,7 +543,7 @@ def _param_at_linear(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatA
     return -1
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _param_at_chebyshev(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
     _, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
     scale, length, closed = buffer[_BUCKET_SCALE], buffer[_LENGTH], buffer[_CLOSED] != 0.0
@@ -556,8 +555,7 @@ def _param_at_chebyshev(buffer: FloatArray, d: FloatArray, clamp: bool, out: Flo
     return -1
 
 
-@nb.njit(nb.int64(readonly_array(1), readonly_array(1), nb.boolean, nb.float64[::1]),
-         cache=True, nogil=True)  # fmt: skip
+@kernel(nb.int64(readonly_array(1), readonly_array(1), nb.boolean, nb.float64[::1]), nogil=True)
 def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
     """Spline parameter at each distance; the index of the first bad distance, or -1.
 
@@ -568,7 +566,7 @@ def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) ->
     return _param_at_chebyshev(buffer, d, clamp, out)
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _positions(coefficients: FloatArray, u: FloatArray, closed: bool, out: FloatArray) -> None:
     n_segments, _, dim = coefficients.shape
     for q in range(u.shape[0]):
@@ -579,7 +577,7 @@ def _positions(coefficients: FloatArray, u: FloatArray, closed: bool, out: Float
             out[q, j] = value * t + coefficients[segment, 0, j]
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _derivatives_by_distance(
     coefficients: FloatArray, u: FloatArray, nu: int, closed: bool, out: FloatArray
 ) -> None:
@@ -588,9 +586,8 @@ def _derivatives_by_distance(
         _evaluate_by_distance(coefficients, u[q], nu, closed, out, q, first, second)
 
 
-@nb.njit(
+@kernel(
     nb.int64(readonly_array(1), readonly_array(1), nb.int64, nb.boolean, nb.float64[:, ::1]),
-    cache=True,
     nogil=True,
 )
 def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatArray) -> int:
@@ -612,8 +609,7 @@ def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatAr
     return -1
 
 
-@nb.njit(nb.void(readonly_array(1), nb.float64, nb.int64, nb.float64[::1]),
-         cache=True, nogil=True)  # fmt: skip
+@kernel(nb.void(readonly_array(1), nb.float64, nb.int64, nb.float64[::1]), nogil=True)
 def sample_one(buffer: FloatArray, d: float, nu: int, out: FloatArray) -> None:
     """One already validated distance in [0, length]: the scalar fast path of :func:`sample`."""
     coefficients, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
@@ -631,7 +627,7 @@ def sample_one(buffer: FloatArray, d: float, nu: int, out: FloatArray) -> None:
         _evaluate_by_distance(coefficients, u, nu, closed, row, 0, np.empty(dim), np.empty(dim))
 
 
-@nb.njit(nb.int64(readonly_array(1), readonly_array(1), nb.float64[::1]), cache=True, nogil=True)
+@kernel(nb.int64(readonly_array(1), readonly_array(1), nb.float64[::1]), nogil=True)
 def distance_at(buffer: FloatArray, u: FloatArray, out: FloatArray) -> int:
     """Distance along the curve at each parameter ``u`` in [0, n_segments] (wrapped if closed).
 

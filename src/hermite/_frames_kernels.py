@@ -8,13 +8,13 @@ import numba as nb
 import numpy as np
 import numpy.typing as npt
 
-from hermite._spline_kernels import readonly_array
+from hermite._jit import kernel, readonly_array
 from hermite._validation import FloatArray
 
 __all__ = ["propagate_normals"]
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _make_perpendicular(normal: FloatArray, tangent: FloatArray) -> float:
     """Remove ``normal``'s component along unit ``tangent`` in place; return what is left."""
     along = 0.0
@@ -27,7 +27,7 @@ def _make_perpendicular(normal: FloatArray, tangent: FloatArray) -> float:
     return math.sqrt(norm)
 
 
-@nb.njit(
+@kernel(
     nb.void(
         readonly_array(2),
         readonly_array(2),
@@ -36,7 +36,6 @@ def _make_perpendicular(normal: FloatArray, tangent: FloatArray) -> float:
         nb.boolean,
         nb.float64[:, ::1],
     ),
-    cache=True,
     nogil=True,
 )
 def propagate_normals(

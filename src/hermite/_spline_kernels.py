@@ -1,7 +1,8 @@
 """Numba kernels for spline evaluation; :mod:`hermite._spline_reference` is their NumPy twin.
 
 Kernels take contiguous float64 arrays that the public layer has already validated, are compiled
-for explicit signatures with ``cache=True``, and use no ``fastmath`` (it would break NaN checks).
+for explicit signatures with an on-disk cache where one is writable (:func:`hermite._jit.kernel`),
+and use no ``fastmath`` (it would break NaN checks).
 """
 
 from __future__ import annotations
@@ -9,19 +10,15 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from hermite._jit import kernel, readonly_array
 from hermite._spline_reference import FALLING
 
-__all__ = ["locate_segment", "readonly_array", "spline_evaluate"]
+__all__ = ["locate_segment", "spline_evaluate"]
 
 _FALLING = np.ascontiguousarray(FALLING)
 
 
-def readonly_array(ndim: int) -> nb.types.Array:
-    """Numba type of a C-contiguous float64 input array; writable arrays match it too."""
-    return nb.types.Array(nb.float64, ndim, "C", readonly=True)
-
-
-@nb.njit(nb.types.Tuple((nb.int64, nb.float64))(nb.float64, nb.int64, nb.boolean), cache=True)
+@kernel(nb.types.Tuple((nb.int64, nb.float64))(nb.float64, nb.int64, nb.boolean))
 def locate_segment(u: float, n_segments: int, periodic: bool) -> tuple[int, float]:
     """Segment index and local parameter of one global parameter (see the reference)."""
     if periodic:  # float % is exact (fmod), so even u = 1e300 lands on the right point;
@@ -35,9 +32,8 @@ def locate_segment(u: float, n_segments: int, periodic: bool) -> tuple[int, floa
     return index, u - index
 
 
-@nb.njit(
+@kernel(
     nb.float64[:, ::1](readonly_array(3), readonly_array(1), nb.int64, nb.boolean),
-    cache=True,
 )
 def spline_evaluate(coefficients: np.ndarray, u: np.ndarray, nu: int, periodic: bool) -> np.ndarray:
     """Evaluate the ``nu``-th derivative of a piecewise cubic at ``u`` (see the reference)."""
