@@ -1,8 +1,11 @@
-"""Shared test configuration: hypothesis profiles and the kernel implementations under test."""
+"""Shared test configuration: hypothesis profiles, kernels under test, an off-screen backend."""
 
 from __future__ import annotations
 
 import os
+
+# The demo and car tests draw off screen, through real matplotlib events, on any machine.
+os.environ["MPLBACKEND"] = "Agg"
 
 from hypothesis import HealthCheck, settings
 

@@ -7,7 +7,8 @@ import runpy
 import numpy as np
 
 
-def test_main_prints_points_on_the_path(capsys):
+def test_main_prints_points_on_the_path(capsys, monkeypatch):
+    monkeypatch.setattr("sys.argv", ["python -m hermite"])
     runpy.run_module("hermite", run_name="__main__")
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines[0].startswith("HermiteSpline(n_points=4, dim=3, n_segments=4, closed=True)")

@@ -1,0 +1,239 @@
+"""The car on a 3D path: a box with a nose driving at constant speed around a closed track.
+
+This is the explainer's original demo rebuilt on the library: the track is a closed centripetal
+Catmull-Rom spline through the points shipped in ``hermite/data/track.csv``, the car moves by
+arc length (:class:`~hermite.ArcLengthTable`), and a :class:`~hermite.FrameTable` keeps it
+aligned with the path. Drawing needs matplotlib (``pip install 'hermite[demo]'``); the geometry
+(:func:`demo_track`, :func:`car_vertices`, :class:`CarRide`) does not.
+
+Run it with ``python -m hermite car`` (a window) or ``python -m hermite car --out car.gif``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hermite.arclength import ArcLengthTable
+from hermite.frames import FrameMode, FrameTable
+from hermite.quaternion import to_matrix
+from hermite.spline import HermiteSpline
+from hermite.tangents import catmull_rom
+
+if TYPE_CHECKING:
+    from matplotlib.animation import FuncAnimation
+    from mpl_toolkits.mplot3d import Axes3D
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from hermite._validation import FloatArray
+
+__all__ = [
+    "CAR_FACES",
+    "CAR_SHAPE",
+    "CarRide",
+    "animate",
+    "animation_writer",
+    "car_vertices",
+    "demo_track",
+    "draw_car",
+]
+
+# The car in its own frame, in metres: +X forward, +Y left, +Z up, the origin on the path under
+# the middle of the car. A box for the cabin end and a wedge for the nose, so the heading shows.
+CAR_SHAPE = np.array(
+    [
+        [-2.0, -0.9, 0.0], [1.0, -0.9, 0.0], [1.0, 0.9, 0.0], [-2.0, 0.9, 0.0],  # floor, back
+        [-2.0, -0.9, 1.3], [1.0, -0.9, 1.3], [1.0, 0.9, 1.3], [-2.0, 0.9, 1.3],  # roof
+        [2.2, -0.9, 0.0], [2.2, 0.9, 0.0], [2.2, 0.9, 0.5], [2.2, -0.9, 0.5],  # nose tip
+    ]
+)  # fmt: skip
+CAR_SHAPE.flags.writeable = False
+
+# Faces as vertex indices into CAR_SHAPE, counter-clockwise seen from outside.
+CAR_FACES: tuple[tuple[int, ...], ...] = (
+    (0, 3, 2, 1),  # floor
+    (4, 5, 6, 7),  # roof
+    (0, 1, 5, 4),  # right side
+    (3, 7, 6, 2),  # left side
+    (0, 4, 7, 3),  # back
+    (1, 8, 11, 5),  # nose, right
+    (2, 6, 10, 9),  # nose, left
+    (5, 11, 10, 6),  # bonnet
+    (1, 2, 9, 8),  # nose floor
+    (8, 9, 10, 11),  # nose front
+)
+
+
+def demo_track() -> HermiteSpline:
+    """The closed 3D track shipped with the package.
+
+    Returns
+    -------
+    HermiteSpline
+        A closed centripetal Catmull-Rom spline through the ten points of
+        ``hermite/data/track.csv`` (metres, z up), about 147 m long.
+
+    Examples
+    --------
+    >>> track = demo_track()
+    >>> track.closed, track.dim, track.n_segments
+    (True, 3, 10)
+    """
+    source = resources.files("hermite") / "data" / "track.csv"
+    with source.open("r", encoding="utf-8") as stream:
+        points = np.loadtxt(stream, delimiter=",", comments="#")
+    return catmull_rom(points, alpha=0.5, closed=True)
+
+
+def car_vertices(position: Any, orientation: Any, scale: float = 1.0) -> FloatArray:
+    """World coordinates of the car's vertices for poses of any shape.
+
+    Parameters
+    ----------
+    position : array_like, shape (..., 3)
+        Where the car's origin (on the path, under its middle) is.
+    orientation : array_like, shape (..., 4)
+        Scalar-first unit quaternions taking the car's frame (+X forward, +Z up) to the world,
+        as :meth:`~hermite.FrameTable.orientation_by_distance` returns them.
+    scale : float, optional
+        Size of the car relative to :data:`CAR_SHAPE` (4.2 m long at 1).
+
+    Returns
+    -------
+    ndarray, shape (..., 12, 3)
+        The vertices of :data:`CAR_SHAPE`, rotated, scaled and moved.
+
+    Examples
+    --------
+    >>> car_vertices([10.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])[8]  # the nose tip, right
+    array([12.2, -0.9,  0. ])
+    """
+    rotation = to_matrix(orientation)
+    moved = np.asarray(position, dtype=float)[..., np.newaxis, :]
+    return np.asarray(moved + scale * np.einsum("...ij,vj->...vi", rotation, CAR_SHAPE))
+
+
+@dataclass(frozen=True)
+class CarRide:
+    """A car going round a closed track at constant speed, oriented by a frame table.
+
+    Parameters
+    ----------
+    track : HermiteSpline
+        A closed 3D spline; :func:`demo_track` by default.
+    speed : float
+        Metres per second along the track.
+    mode : str
+        Frame mode for :class:`~hermite.FrameTable`: ``"rotation_minimizing"`` (default) or
+        ``"up_vector"`` (keeps the car's roof towards +Z).
+
+    Examples
+    --------
+    >>> ride = CarRide(speed=20.0)
+    >>> position, orientation = ride.pose(0.5)  # half a second in: 10 m along the track
+    >>> round(float(ride.distance(0.5)), 6)
+    10.0
+    """
+
+    track: HermiteSpline = field(default_factory=demo_track)
+    speed: float = 15.0
+    mode: FrameMode = "rotation_minimizing"
+    table: ArcLengthTable = field(init=False, repr=False)
+    frames: FrameTable = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.track.closed:
+            raise ValueError("`track` must be a closed spline: the car drives laps")
+        if not (np.isfinite(self.speed) and self.speed > 0.0):
+            raise ValueError(f"`speed` must be positive and finite, got {self.speed!r}")
+        table = ArcLengthTable(self.track)
+        object.__setattr__(self, "table", table)
+        object.__setattr__(self, "frames", FrameTable(table, mode=self.mode))
+
+    @property
+    def lap_time(self) -> float:
+        """Seconds per lap."""
+        return self.table.length / self.speed
+
+    def distance(self, time: Any) -> FloatArray:
+        """Distance along the lap at ``time`` seconds, shape of ``time``, in ``[0, length)``."""
+        return np.asarray(np.mod(self.speed * np.asarray(time, dtype=float), self.table.length))
+
+    def pose(self, time: Any) -> tuple[FloatArray, FloatArray]:
+        """Position ``(..., 3)`` and orientation ``(..., 4)`` of the car at ``time`` seconds."""
+        return self.frames.transform_by_distance(self.distance(time))
+
+
+def draw_car(
+    ax: Axes3D, position: Any, orientation: Any, scale: float = 1.0, **style: Any
+) -> Poly3DCollection:
+    """Add the car at one pose to a 3D matplotlib axis and return its polygons.
+
+    ``style`` goes to :class:`~mpl_toolkits.mplot3d.art3d.Poly3DCollection` (``facecolor``,
+    ``edgecolor``, ...). Move the car later with ``collection.set_verts``.
+    """
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    style = {"facecolor": "tab:red", "edgecolor": "black", "linewidth": 0.5} | style
+    vertices = car_vertices(position, orientation, scale)
+    collection = Poly3DCollection([vertices[list(face)] for face in CAR_FACES], **style)
+    ax.add_collection3d(collection)
+    return collection
+
+
+def animate(ride: CarRide, n_frames: int = 120, scale: float = 2.0) -> FuncAnimation:
+    """One lap of ``ride`` as a matplotlib animation of ``n_frames`` frames.
+
+    The figure shows the track, the car, and the car's up axis as a short line above its roof.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    if n_frames < 1:
+        raise ValueError(f"`n_frames` must be at least 1, got {n_frames!r}")
+    figure = plt.figure(figsize=(7.0, 6.0))
+    ax: Axes3D = figure.add_subplot(projection="3d")
+    track = ride.table.evenly_spaced(n=400)
+    ax.plot(*track.T, color="0.4", linewidth=1.0)
+    lows, highs = track.min(axis=0), track.max(axis=0)
+    middle, reach = (lows + highs) / 2, (highs - lows).max() / 2 + 2 * scale
+    ax.set_xlim(middle[0] - reach, middle[0] + reach)
+    ax.set_ylim(middle[1] - reach, middle[1] + reach)
+    ax.set_zlim(middle[2] - reach / 4, middle[2] + reach / 4)
+    ax.set_box_aspect((4, 4, 1))
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"hermite: a car on a closed track ({ride.mode.replace('_', '-')} frames)")
+
+    times = np.arange(n_frames) * (ride.lap_time / n_frames)
+    positions, orientations = ride.pose(times)
+    every_vertex = car_vertices(positions, orientations, scale)
+    ups = positions + 3 * scale * to_matrix(orientations)[:, :, 2]
+    car = draw_car(ax, positions[0], orientations[0], scale)
+    (up_line,) = ax.plot(*np.stack([positions[0], ups[0]], axis=1), color="tab:blue")
+
+    def show(frame: int) -> tuple[Any, ...]:
+        car.set_verts([every_vertex[frame][list(face)] for face in CAR_FACES])
+        up_line.set_data_3d(*np.stack([positions[frame], ups[frame]], axis=1))
+        return car, up_line
+
+    return FuncAnimation(figure, show, frames=n_frames, interval=1000 * ride.lap_time / n_frames)
+
+
+def animation_writer(out: str, fps: int = 30) -> Any:
+    """The matplotlib writer for ``out``: Pillow for a GIF, ffmpeg for an MP4.
+
+    Raises ``ValueError`` for any other name, or an MP4 without ffmpeg, before any drawing.
+    """
+    from matplotlib import animation as writers
+
+    if out.lower().endswith(".gif"):
+        return writers.PillowWriter(fps=fps)
+    if out.lower().endswith(".mp4"):
+        if not writers.FFMpegWriter.isAvailable():
+            raise ValueError("`out` asks for an MP4, but ffmpeg is not installed: use a .gif name")
+        return writers.FFMpegWriter(fps=fps)
+    raise ValueError(f"`out` must end in .gif or .mp4, got {out!r}")

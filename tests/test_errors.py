@@ -1,0 +1,1003 @@
+"""Every documented error, raised through the public API with the message it promises.
+
+Each row of ``CASES`` makes one public call with one bad input and gives the exception type and
+a regex of the message (naming the argument in backticks). Row ids start with the stem of the
+module that raises (``validation-`` for ``_validation.py``). ``test_every_raise_site_is_covered``
+parses ``src/hermite`` for every ``raise ValueError/TypeError(...)``, runs all the rows and checks
+that each site (except the ``UNREACHABLE`` ones) was raised from, with its own wording.
+"""
+
+from __future__ import annotations
+
+import ast
+import functools
+import re
+import traceback
+from collections import Counter
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+
+import hermite
+from hermite import (
+    ArcLengthTable,
+    FrameTable,
+    HermiteSpline,
+    catmull_rom,
+    hermite_basis,
+    hermite_matrix,
+    kochanek_bartels,
+    sample_by_distance,
+)
+from hermite import quaternion as quat
+from hermite.basis import derivative_coefficients  # public in hermite.basis, not re-exported
+
+SOURCE = Path(hermite.__file__).resolve().parent
+
+TWO = [[0.0], [1.0]]  # two 1-D points
+THREE = [[0.0], [1.0], [2.0]]
+RING = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]
+
+
+# Valid objects the rows call methods on, built once (they are immutable).
+@functools.cache
+def line2d() -> HermiteSpline:
+    return catmull_rom([[0.0, 0.0], [1.0, 0.0]])
+
+
+@functools.cache
+def table2d() -> ArcLengthTable:
+    return ArcLengthTable(line2d())
+
+
+@functools.cache
+def table3d() -> ArcLengthTable:
+    return ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]))
+
+
+@functools.cache
+def loop3d() -> ArcLengthTable:
+    return ArcLengthTable(catmull_rom(RING, closed=True))
+
+
+def esc(text: str) -> str:
+    return re.escape(text)
+
+
+# Values in some messages are NumPy scalars, whose repr differs between NumPy 1 and 2
+# (``5.0`` or ``np.float64(5.0)``); such patterns stop before the value.
+CASES = [
+    # -- _validation.py: as_float_array ---------------------------------------------------------
+    pytest.param(
+        lambda: catmull_rom([[0.0, 0.0], [1.0]]),
+        ValueError,
+        esc("`points` must be a rectangular numeric array: "),
+        id="validation-ragged-points",
+    ),
+    pytest.param(
+        lambda: quat.rotate(quat.identity(), [[1.0, 0.0, 0.0], [1.0]]),
+        ValueError,
+        esc("`v` must be a rectangular numeric array: "),
+        id="validation-ragged-quaternion-vectors",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(TWO, [["a"], ["b"]]),
+        TypeError,
+        esc("`tangents` must hold real numbers, got shape (2, 1) and dtype <U1"),
+        id="validation-string-tangents",
+    ),
+    pytest.param(
+        lambda: quat.normalize([1j, 0.0, 0.0, 0.0]),
+        TypeError,
+        esc("`q` must hold real numbers, got shape (4,) and dtype complex128"),
+        id="validation-complex-quaternion",
+    ),
+    pytest.param(
+        lambda: table2d().param_at(None),
+        TypeError,
+        esc("`d` must hold real numbers, got shape () and dtype object"),
+        id="validation-none-distance",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), up="abc"),
+        TypeError,
+        esc("`up` must hold real numbers, got shape () and dtype <U3"),
+        id="validation-string-up",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0, 0.0], [1.0, np.nan]]),
+        ValueError,
+        esc("`points` must be finite, got nan at index (1, 1)"),
+        id="validation-nan-point",
+    ),
+    pytest.param(
+        lambda: hermite_basis(np.inf),
+        ValueError,
+        esc("`t` must be finite, got inf at index ()"),
+        id="validation-infinite-scalar-t",
+    ),
+    pytest.param(
+        lambda: line2d()([0.5, -np.inf]),
+        ValueError,
+        esc("`u` must be finite, got -inf at index (1,)"),
+        id="validation-infinite-u",
+    ),
+    pytest.param(
+        lambda: kochanek_bartels(TWO, continuity=[0.0, np.nan]),
+        ValueError,
+        esc("`continuity` must be finite, got nan at index (1,)"),
+        id="validation-nan-continuity",
+    ),
+    # -- _validation.py: as_points --------------------------------------------------------------
+    pytest.param(
+        lambda: catmull_rom([0.0, 1.0, 2.0]),
+        ValueError,
+        esc(
+            "`points` must have shape (n, dim), got shape (3,) "
+            "(for 1-D data pass `values[:, None]`)"
+        ),
+        id="validation-1d-points-with-hint",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(np.zeros((2, 2, 2)), np.zeros((2, 2))),
+        ValueError,
+        esc("`points` must have shape (n, dim), got shape (2, 2, 2)") + "$",
+        id="validation-3d-points-without-hint",
+    ),
+    pytest.param(
+        lambda: kochanek_bartels(np.zeros((3, 0))),
+        ValueError,
+        esc("`points` must have at least one coordinate, got shape (3, 0)"),
+        id="validation-points-without-coordinates",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0, 0.0]]),
+        ValueError,
+        esc("`points` must hold at least 2 points, got 1 (shape (1, 2))"),
+        id="validation-single-point",
+    ),
+    # -- _validation.py: check_flag -------------------------------------------------------------
+    pytest.param(
+        lambda: catmull_rom(TWO, closed=1),
+        TypeError,
+        esc("`closed` must be True or False, got 1"),
+        id="validation-integer-closed",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(TWO, TWO, extrapolate="yes"),
+        TypeError,
+        esc("`extrapolate` must be True or False, got 'yes'"),
+        id="validation-string-extrapolate",
+    ),
+    pytest.param(
+        lambda: line2d()(0.5, extrapolate=0),
+        TypeError,
+        esc("`extrapolate` must be True or False, got 0"),
+        id="validation-integer-extrapolate-override",
+    ),
+    # -- _validation.py: as_real ----------------------------------------------------------------
+    pytest.param(
+        lambda: catmull_rom(TWO, tension="0.5"),
+        TypeError,
+        esc("`tension` must be a real number, got '0.5'"),
+        id="validation-string-tension",
+    ),
+    pytest.param(
+        lambda: table2d().evenly_spaced(spacing=True),
+        TypeError,
+        esc("`spacing` must be a real number, got True"),
+        id="validation-boolean-spacing",
+    ),
+    pytest.param(
+        lambda: catmull_rom(TWO, tension=np.array([0.0, 0.5])),
+        TypeError,
+        esc("`tension` must be a real number, got array([0. , 0.5])"),
+        id="validation-array-tension",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), curvature_threshold=np.array(1j)),
+        TypeError,
+        esc("`curvature_threshold` must be a real number, got array(0.+1.j)"),
+        id="validation-complex-curvature-threshold",
+    ),
+    pytest.param(
+        lambda: catmull_rom(TWO, tension=np.nan),
+        ValueError,
+        esc("`tension` must be finite, got nan") + "$",
+        id="validation-nan-tension",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), max_turn=np.inf),
+        ValueError,
+        esc("`max_turn` must be finite, got inf") + "$",
+        id="validation-infinite-max-turn",
+    ),
+    # -- _validation.py: unit_rows --------------------------------------------------------------
+    pytest.param(
+        lambda: quat.normalize([0.0, 0.0, 0.0, 0.0]),
+        ValueError,
+        esc("`q` must be nonzero") + "$",
+        id="validation-normalize-zero-quaternion",
+    ),
+    pytest.param(
+        lambda: quat.from_axis_angle([0.0, 0.0, 0.0], 1.0),
+        ValueError,
+        esc("`axis` must be nonzero") + "$",
+        id="validation-zero-axis",
+    ),
+    pytest.param(
+        lambda: quat.slerp(quat.identity(), [0.0, 0.0, 0.0, 0.0], 0.5),
+        ValueError,
+        esc("`q1` must be nonzero") + "$",
+        id="validation-slerp-zero-end",
+    ),
+    # -- _validation.py: check_derivative_order -------------------------------------------------
+    pytest.param(
+        lambda: line2d()(0.5, nu=1.5),
+        TypeError,
+        esc("`nu` must be an integer, got 1.5 of type float"),
+        id="validation-float-nu",
+    ),
+    pytest.param(
+        lambda: hermite_basis(0.5, nu=True),
+        TypeError,
+        esc("`nu` must be an integer, got True of type bool"),
+        id="validation-boolean-nu",
+    ),
+    pytest.param(
+        lambda: table2d().sample_by_distance([0.5], nu="1"),
+        TypeError,
+        esc("`nu` must be an integer, got '1' of type str"),
+        id="validation-string-nu-by-distance",
+    ),
+    pytest.param(
+        lambda: line2d()(0.5, nu=4),
+        ValueError,
+        esc("`nu` must be between 0 and 3, got 4"),
+        id="validation-spline-nu-too-high",
+    ),
+    pytest.param(
+        lambda: hermite_matrix(nu=-1),
+        ValueError,
+        esc("`nu` must be between 0 and 3, got -1"),
+        id="validation-matrix-nu-negative",
+    ),
+    pytest.param(
+        lambda: table2d().sample_by_distance(0.5, nu=3),
+        ValueError,
+        esc("`nu` must be between 0 and 2, got 3"),
+        id="validation-distance-nu-too-high",
+    ),
+    # -- _validation.py: check_unit_interval ----------------------------------------------------
+    pytest.param(
+        lambda: catmull_rom(TWO, alpha="0.5"),
+        TypeError,
+        esc("`alpha` must be a real number, got '0.5'"),
+        id="validation-string-alpha",
+    ),
+    pytest.param(
+        lambda: catmull_rom(TWO, alpha=2),
+        ValueError,
+        esc("`alpha` must lie in [0, 1], got 2.0"),
+        id="validation-alpha-above-one",
+    ),
+    pytest.param(
+        lambda: catmull_rom(TWO, alpha=float("nan")),
+        ValueError,
+        esc("`alpha` must lie in [0, 1], got nan"),
+        id="validation-nan-alpha",
+    ),
+    # -- _validation.py: check_choice -----------------------------------------------------------
+    pytest.param(
+        lambda: catmull_rom(TWO, end="periodic"),
+        ValueError,
+        esc("`end` must be one of 'extrapolate', 'natural', 'clamped', got 'periodic'"),
+        id="validation-unknown-end",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), out_of_range="wrap"),
+        ValueError,
+        esc("`out_of_range` must be one of 'clamp', 'error', got 'wrap'"),
+        id="validation-unknown-out-of-range",
+    ),
+    pytest.param(
+        lambda: table2d().param_at(0.5, out_of_range="raise"),
+        ValueError,
+        esc("`out_of_range` must be one of 'clamp', 'error', got 'raise'"),
+        id="validation-unknown-out-of-range-override",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), mode="frenet_serret"),
+        ValueError,
+        esc(
+            "`mode` must be one of 'rotation_minimizing', 'frenet', 'up_vector', "
+            "got 'frenet_serret'"
+        ),
+        id="validation-unknown-frame-mode",
+    ),
+    # -- arclength.py ---------------------------------------------------------------------------
+    pytest.param(
+        lambda: ArcLengthTable([[0.0, 0.0], [1.0, 0.0]]),
+        TypeError,
+        esc("`spline` must be a HermiteSpline, got list (build one with hermite.catmull_rom"),
+        id="arclength-table-of-non-spline",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), samples_per_segment=4, tolerance=1e-8),
+        ValueError,
+        esc(
+            "give `samples_per_segment` (chord table) or `tolerance` (certified table), "
+            "not both: got 4 and 1e-08"
+        ),
+        id="arclength-both-table-kinds",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(HermiteSpline([[0.0], [1e-200]], [[1e-200], [1e-200]])),
+        ValueError,
+        esc(
+            "`spline` is out of range for float64 arc lengths: its derivative coefficients "
+            "reach 1e-200, outside [1e-150, 1e150]; rescale the curve"
+        ),
+        id="arclength-tiny-spline",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(HermiteSpline(TWO, [[1e151], [0.0]])),
+        ValueError,
+        esc(
+            "`spline` is out of range for float64 arc lengths: "
+            "its derivative coefficients reach 2e+151"
+        ),
+        id="arclength-huge-spline",
+    ),
+    pytest.param(
+        lambda: table2d().sample_by_distance(np.array([0.5, np.nan])),
+        ValueError,
+        esc("`d` must be finite, got "),
+        id="arclength-nan-distance-array",
+    ),
+    pytest.param(
+        lambda: table2d().sample_by_distance(float("nan")),
+        ValueError,
+        esc("`d` must be finite, got "),
+        id="arclength-nan-distance-scalar-open",
+    ),
+    pytest.param(
+        lambda: loop3d().sample_by_distance(float("inf")),
+        ValueError,
+        esc("`d` must be finite, got "),
+        id="arclength-infinite-distance-scalar-closed",
+    ),
+    pytest.param(
+        lambda: table2d().param_at(np.array([np.inf])),
+        ValueError,
+        esc("`d` must be finite, got "),
+        id="arclength-infinite-distance-param-at",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), out_of_range="error").sample_by_distance([0.5, 5.0]),
+        ValueError,
+        r"`d` must lie in \[0, [0-9.]+\] on this open curve with out_of_range='error', got ",
+        id="arclength-distance-beyond-end",
+    ),
+    pytest.param(
+        lambda: table2d().param_at(-1.0, out_of_range="error"),
+        ValueError,
+        r"`d` must lie in \[0, [0-9.]+\] on this open curve with out_of_range='error', got ",
+        id="arclength-distance-before-start-override",
+    ),
+    pytest.param(
+        lambda: table2d().sample_by_distance(10**400),
+        ValueError,
+        esc("`d` must be finite, got an integer of 401 digits"),
+        id="arclength-integer-distance-beyond-float64",
+    ),
+    pytest.param(
+        lambda: table2d().distance_at([0.5, -0.5]),
+        ValueError,
+        esc("`u` must lie in [0, 1] for this open spline, got "),
+        id="arclength-distance-at-parameter-outside",
+    ),
+    pytest.param(
+        lambda: table2d().evenly_spaced(),
+        ValueError,
+        esc("give exactly one of `n` and `spacing`, got n=None, spacing=None"),
+        id="arclength-evenly-spaced-neither",
+    ),
+    pytest.param(
+        lambda: table2d().evenly_spaced(n=3, spacing=0.5),
+        ValueError,
+        esc("give exactly one of `n` and `spacing`, got n=3, spacing=0.5"),
+        id="arclength-evenly-spaced-both",
+    ),
+    pytest.param(
+        lambda: table2d().evenly_spaced(n=2.5),
+        ValueError,
+        esc("`n` must be a positive integer, got 2.5"),
+        id="arclength-evenly-spaced-float-n",
+    ),
+    pytest.param(
+        lambda: table2d().evenly_spaced(n=0),
+        ValueError,
+        esc("`n` must be in [1, 100000000], got 0"),
+        id="arclength-evenly-spaced-zero-n",
+    ),
+    pytest.param(
+        lambda: table2d().evenly_spaced(spacing=-0.5),
+        ValueError,
+        esc("`spacing` must be positive, got -0.5"),
+        id="arclength-evenly-spaced-negative-spacing",
+    ),
+    pytest.param(
+        lambda: table2d().evenly_spaced(spacing=1e-12),
+        ValueError,
+        esc("`spacing` 1e-12 gives more than 100000000 points; use a larger one"),
+        id="arclength-evenly-spaced-tiny-spacing",
+    ),
+    pytest.param(
+        lambda: table2d().evenly_spaced(spacing=5e-324),
+        ValueError,
+        esc("`spacing` 5e-324 gives more than 100000000 points"),
+        id="arclength-evenly-spaced-subnormal-spacing",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), samples_per_segment=2.5),
+        TypeError,
+        esc("`samples_per_segment` must be an integer, got 2.5"),
+        id="arclength-float-samples",
+    ),
+    pytest.param(
+        lambda: sample_by_distance(line2d(), 0.5, samples_per_segment=True),
+        TypeError,
+        esc("`samples_per_segment` must be an integer, got True"),
+        id="arclength-boolean-samples-function",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), samples_per_segment=0),
+        ValueError,
+        esc("`samples_per_segment` must be in [1, 1000000], got 0"),
+        id="arclength-zero-samples",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), tolerance="1e-8"),
+        TypeError,
+        esc("`tolerance` must be a real number, got '1e-8'"),
+        id="arclength-string-tolerance",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), tolerance=1.0),
+        ValueError,
+        esc("`tolerance` must lie in [1e-14, 0.1], got 1.0"),
+        id="arclength-tolerance-too-loose",
+    ),
+    pytest.param(
+        lambda: sample_by_distance(line2d(), 0.5, tolerance=1e-15),
+        ValueError,
+        esc("`tolerance` must lie in [1e-14, 0.1], got 1e-15"),
+        id="arclength-tolerance-too-tight-function",
+    ),
+    pytest.param(
+        lambda: sample_by_distance(table2d(), 0.5),
+        TypeError,
+        esc("`spline` must be a HermiteSpline, got ArcLengthTable") + "$",
+        id="arclength-sample-by-distance-of-table",
+    ),
+    # -- basis.py -------------------------------------------------------------------------------
+    pytest.param(
+        lambda: derivative_coefficients(np.zeros((3, 2)), 1),
+        ValueError,
+        esc("`coefficients` must have shape (4, ...), got shape (3, 2)"),
+        id="basis-coefficients-not-cubic",
+    ),
+    pytest.param(
+        lambda: hermite_basis([0.5, 1e200]),
+        ValueError,
+        esc("`t` is too large: the cubic basis overflows float64"),
+        id="basis-huge-t",
+    ),
+    # -- frames.py ------------------------------------------------------------------------------
+    pytest.param(
+        lambda: FrameTable(line2d()),
+        TypeError,
+        esc("`table` must be an ArcLengthTable, got HermiteSpline"),
+        id="frames-table-of-spline",
+    ),
+    pytest.param(
+        lambda: FrameTable(table2d()),
+        ValueError,
+        esc("`table` must measure a 3D spline for frames, got dimension 2"),
+        id="frames-2d-table",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), up=[0.0, 1.0]),
+        ValueError,
+        esc("`up` must be a 3-vector, got shape (2,)"),
+        id="frames-2-vector-up",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), up_axis=np.eye(3)),
+        ValueError,
+        esc("`up_axis` must be a 3-vector, got shape (3, 3)"),
+        id="frames-matrix-up-axis",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), forward_axis=[0, 0, 0]),
+        ValueError,
+        esc("`forward_axis` must be nonzero, got [0.0, 0.0, 0.0]"),
+        id="frames-zero-forward-axis",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), forward_axis=(2.0, 0.0, 0.0), up_axis=(1.0, 1.0, 0.0)),
+        ValueError,
+        esc("`forward_axis` and `up_axis` must be perpendicular, got [1.0, 0.0, 0.0] and [0.7071"),
+        id="frames-oblique-body-axes",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), max_turn=1.0),
+        ValueError,
+        esc("`max_turn` must lie in [1e-6, 0.5] radians, got 1.0"),
+        id="frames-max-turn-too-large",
+    ),
+    pytest.param(
+        lambda: FrameTable(ArcLengthTable(catmull_rom([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]))),
+        ValueError,
+        esc("`table` must measure a curve of positive length for frames"),
+        id="frames-zero-length-curve",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), roll=0.5),
+        ValueError,
+        esc("`roll` must be a pair (distances, angles)"),
+        id="frames-roll-not-a-pair",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), roll=([0.0, 1.0], [0.0, 0.5], [1.0])),
+        ValueError,
+        esc("`roll` must be a pair (distances, angles)"),
+        id="frames-roll-triple",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), roll=([0.0, 1.0], [0.0])),
+        ValueError,
+        esc(
+            "`roll` needs as many angles as distances (at least one), got 2 distances and 1 angles"
+        ),
+        id="frames-roll-count-mismatch",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), roll=([], [])),
+        ValueError,
+        esc("`roll` needs as many angles as distances (at least one), got 0 distances and 0"),
+        id="frames-roll-empty",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), roll=([1.0, 0.5], [0.0, 0.0])),
+        ValueError,
+        r"`roll` distances must increase strictly within \[0, [0-9.]+\]$",
+        id="frames-roll-decreasing",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), roll=([0.0, 5.0], [0.0, 0.0])),
+        ValueError,
+        r"`roll` distances must increase strictly within \[0, [0-9.]+\]$",
+        id="frames-roll-beyond-length",
+    ),
+    pytest.param(
+        lambda: FrameTable(loop3d(), roll=([0.0, loop3d().length], [0.0, 1.0])),
+        ValueError,
+        esc("`roll` on a closed curve: a key a lap after the first must repeat its angle, got "),
+        id="frames-roll-lap-key-changes-angle",
+    ),
+    # -- quaternion.py --------------------------------------------------------------------------
+    pytest.param(
+        lambda: quat.conjugate([1.0, 0.0, 0.0]),
+        ValueError,
+        esc("`q` must have shape (..., 4) (scalar-first w, x, y, z), got (3,)"),
+        id="quaternion-3-component-q",
+    ),
+    pytest.param(
+        lambda: quat.multiply(1.0, quat.identity()),
+        ValueError,
+        esc("`p` must have shape (..., 4) (scalar-first w, x, y, z), got ()"),
+        id="quaternion-scalar-p",
+    ),
+    pytest.param(
+        lambda: quat.rotate(quat.identity(), [1.0, 0.0]),
+        ValueError,
+        esc("`v` must have shape (..., 3), got (2,)"),
+        id="quaternion-2-vector-v",
+    ),
+    pytest.param(
+        lambda: quat.from_axis_angle(np.zeros((2, 4)), 0.5),
+        ValueError,
+        esc("`axis` must have shape (..., 3), got (2, 4)"),
+        id="quaternion-4-vector-axis",
+    ),
+    pytest.param(
+        lambda: quat.inverse([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]),
+        ValueError,
+        esc("`q` holds a zero quaternion, which is no rotation"),
+        id="quaternion-inverse-of-zero",
+    ),
+    pytest.param(
+        lambda: quat.inverse([1e308, 1e308, 1e308, 1e308]),
+        ValueError,
+        esc("`q` is too large: its norm overflows float64"),
+        id="quaternion-inverse-norm-overflow",
+    ),
+    pytest.param(
+        lambda: quat.multiply(np.zeros((2, 4)), np.zeros((3, 4))),
+        ValueError,
+        esc("`p` and `q` must broadcast together, got shapes (2, 4), (3, 4)"),
+        id="quaternion-multiply-shapes",
+    ),
+    pytest.param(
+        lambda: quat.slerp(quat.identity((2,)), quat.identity((2,)), [0.0, 0.5, 1.0]),
+        ValueError,
+        esc("`q0`, `q1` and `t` must broadcast together, got shapes (2, 4), (2, 4), (3, 1)"),
+        id="quaternion-slerp-shapes",
+    ),
+    pytest.param(
+        lambda: quat.from_axis_angle(np.eye(3), [0.0, 1.0]),
+        ValueError,
+        esc("`axis` and `angle` must broadcast together, got shapes (3, 3), (2, 1)"),
+        id="quaternion-axis-angle-shapes",
+    ),
+    pytest.param(
+        lambda: quat.multiply([1e200, 0.0, 0.0, 0.0], [1e200, 0.0, 0.0, 0.0]),
+        ValueError,
+        esc("`p` and `q` are too large: the result overflows float64"),
+        id="quaternion-multiply-overflow",
+    ),
+    pytest.param(
+        lambda: quat.rotate([1e200, 0.0, 0.0, 1.0], [1e200, 0.0, 0.0]),
+        ValueError,
+        esc("`q` and `v` are too large: the result overflows float64"),
+        id="quaternion-rotate-overflow",
+    ),
+    pytest.param(
+        lambda: quat.to_matrix([0.0, 1e200, 1e200, 0.0]),
+        ValueError,
+        esc("`q` are too large: the result overflows float64"),
+        id="quaternion-to-matrix-overflow",
+    ),
+    pytest.param(
+        lambda: quat.identity(3),
+        TypeError,
+        esc("`shape` must be a tuple of non-negative integers, got 3"),
+        id="quaternion-identity-integer-shape",
+    ),
+    pytest.param(
+        lambda: quat.identity((2, -1)),
+        TypeError,
+        esc("`shape` must be a tuple of non-negative integers, got (2, -1)"),
+        id="quaternion-identity-negative-shape",
+    ),
+    pytest.param(
+        lambda: quat.from_matrix(np.eye(4)),
+        ValueError,
+        esc("`matrix` must have shape (..., 3, 3), got (4, 4)"),
+        id="quaternion-matrix-4x4",
+    ),
+    pytest.param(
+        lambda: quat.from_matrix(np.diag([1.0, 1.0, -1.0])),
+        ValueError,
+        esc("`matrix` must be a rotation: orthonormal with determinant +1"),
+        id="quaternion-matrix-reflection",
+    ),
+    pytest.param(
+        lambda: quat.from_matrix(2.0 * np.eye(3)),
+        ValueError,
+        esc("`matrix` must be a rotation: orthonormal with determinant +1"),
+        id="quaternion-matrix-scaled",
+    ),
+    pytest.param(
+        lambda: quat.from_scipy(quat.identity()),
+        TypeError,
+        esc("`rotation` must be a scipy Rotation, got ndarray"),
+        id="quaternion-from-scipy-array",
+    ),
+    # -- spline.py ------------------------------------------------------------------------------
+    pytest.param(
+        lambda: HermiteSpline(TWO, [[0.0]]),
+        ValueError,
+        esc(
+            "`tangents` must have shape (2, 1) (one per point) or (1, 2, 1) (two per segment) "
+            "for 2 points of dimension 1, got shape (1, 1)"
+        ),
+        id="spline-tangent-shape-open",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(TWO, np.zeros((1, 2, 1)), closed=True),
+        ValueError,
+        esc(
+            "`tangents` must have shape (2, 1) (one per point) or (2, 2, 1) (two per segment) "
+            "for 2 points of dimension 1 on a closed spline, got shape (1, 2, 1)"
+        ),
+        id="spline-tangent-shape-closed",
+    ),
+    pytest.param(
+        lambda: HermiteSpline([[0.0], [1e308]], [[1e308], [1e308]]),
+        ValueError,
+        esc(
+            "`points` and `tangents` are too large: the cubic coefficients overflow float64 "
+            "(largest magnitude 1e+308); scale the curve down"
+        ),
+        id="spline-coefficient-overflow",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_bezier(np.zeros((2, 3, 2))),
+        ValueError,
+        esc(
+            "`control_points` must have shape (n_segments, 4, dim) with n_segments >= 1 "
+            "and dim >= 1, got shape (2, 3, 2)"
+        ),
+        id="spline-bezier-three-controls",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_bezier(np.zeros((0, 4, 2))),
+        ValueError,
+        esc("`control_points` must have shape (n_segments, 4, dim) with n_segments >= 1"),
+        id="spline-bezier-no-segments",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_bezier([[[0.0], [1e308], [-1e308], [0.0]]]),
+        ValueError,
+        esc(
+            "`control_points` are too large: the tangents overflow float64 "
+            "(largest magnitude 1e+308)"
+        ),
+        id="spline-bezier-handle-overflow",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_bezier(
+            [[[0.0], [1.0], [2.0], [3.0]], [[4.0], [5.0], [6.0], [7.0]]]
+        ),
+        ValueError,
+        esc(
+            "`control_points` segments must join: a segment's last point must equal the "
+            "next segment's first point, largest gap 1"
+        ),
+        id="spline-bezier-gap-open",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_bezier(
+            [[[0.0], [1.0], [2.0], [3.0]], [[3.0], [5.0], [6.0], [7.0]]], closed=True
+        ),
+        ValueError,
+        esc(
+            "`control_points` segments must join: a segment's last point must equal the "
+            "next segment's first point (and the last the first), largest gap 7"
+        ),
+        id="spline-bezier-gap-closed",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_bezier([[[0.0], [1.0], [2.0], [0.0]]], closed=True),
+        ValueError,
+        esc("`control_points` of a closed spline need at least 2 segments"),
+        id="spline-bezier-closed-single-segment",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_bezier([[[0.0], [5e307], [-5e307], [0.0]]]),
+        ValueError,
+        esc(
+            "`control_points` give no valid spline: `points` and `tangents` are too large: "
+            "the cubic coefficients overflow float64"
+        ),
+        id="spline-bezier-coefficient-overflow",
+    ),
+    pytest.param(
+        lambda: line2d()([0.5, 2.0]),
+        ValueError,
+        esc(
+            "`u` must lie in [0, 1] for this open spline "
+            "(pass extrapolate=True to continue the end segments), got "
+        ),
+        id="spline-parameter-beyond-end",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(TWO, [[0.0], [0.0]], extrapolate=True)(1e200),
+        ValueError,
+        esc("`u` is too far outside the domain: the extrapolated cubic overflows float64"),
+        id="spline-extrapolation-overflow",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(TWO, [[0.0], [0.0]])(-1e200, extrapolate=True),
+        ValueError,
+        esc("`u` is too far outside the domain: the extrapolated cubic overflows float64"),
+        id="spline-extrapolation-overflow-override",
+    ),
+    # -- tangents.py ----------------------------------------------------------------------------
+    pytest.param(
+        lambda: catmull_rom(THREE, closed=True, end="natural"),
+        ValueError,
+        esc("`end` and `end_tangents` do not apply to closed splines, got end='natural'"),
+        id="tangents-closed-with-end",
+    ),
+    pytest.param(
+        lambda: kochanek_bartels(THREE, closed=True, end_tangents=[[0.0], [0.0]]),
+        ValueError,
+        esc("`end` and `end_tangents` do not apply to closed splines, got end=None"),
+        id="tangents-closed-with-end-tangents",
+    ),
+    pytest.param(
+        lambda: catmull_rom(TWO, end_tangents=[[1.0], [1.0]]),
+        ValueError,
+        esc("`end_tangents` needs end='clamped', got end='extrapolate'"),
+        id="tangents-end-tangents-without-clamped",
+    ),
+    pytest.param(
+        lambda: kochanek_bartels(TWO, end="natural", end_tangents=[[1.0], [1.0]]),
+        ValueError,
+        esc("`end_tangents` needs end='clamped', got end='natural'"),
+        id="tangents-end-tangents-with-natural",
+    ),
+    pytest.param(
+        lambda: catmull_rom(TWO, end="clamped"),
+        ValueError,
+        esc("`end_tangents` is required with end='clamped': pass (start, end)"),
+        id="tangents-clamped-without-end-tangents",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0, 0.0], [1.0, 1.0]], end="clamped", end_tangents=[1.0, 1.0]),
+        ValueError,
+        esc("`end_tangents` must have shape (2, 2) (start and end tangent), got shape (2,)"),
+        id="tangents-end-tangents-shape",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0], [1e308], [-1e308]], alpha=0.0),
+        ValueError,
+        esc("`points` are too large: the tangents overflow float64 (scale the points down)"),
+        id="tangents-catmull-rom-overflow",
+    ),
+    pytest.param(
+        lambda: kochanek_bartels([[0.0], [1e308], [-1e308]]),
+        ValueError,
+        esc("`points` are too large: the tangents overflow float64 (scale the points down)"),
+        id="tangents-kochanek-bartels-overflow",
+    ),
+    pytest.param(
+        lambda: kochanek_bartels(THREE, tension=[0.0, 0.0]),
+        ValueError,
+        esc("`tension` must be a scalar or have shape (3,) (one per point), got shape (2,)"),
+        id="tangents-per-point-tension-shape",
+    ),
+    pytest.param(
+        lambda: kochanek_bartels(THREE, bias=np.zeros((3, 1))),
+        ValueError,
+        esc("`bias` must be a scalar or have shape (3,) (one per point), got shape (3, 1)"),
+        id="tangents-per-point-bias-shape",
+    ),
+]
+
+# Raise sites no public call can reach, keyed by "file: start of the message", with the reason.
+UNREACHABLE = {
+    "arclength.py: `spline` is too large for float64 arc lengths": (
+        "the check before it keeps derivative coefficients within 1e150, so a squared speed "
+        "is at most ~4e301 per coordinate and its sum overflows only past ~1e7 dimensions"
+    ),
+}
+
+
+# Modules of src/hermite outside the library's API, whose errors this file does not audit.
+NOT_AUDITED = {
+    "car.py": "the `python -m hermite car` demo, not exported by hermite",
+    "demo.py": "the `python -m hermite demo` explainer (needs matplotlib), not exported by hermite",
+}
+
+
+@pytest.mark.parametrize(("call", "error", "pattern"), CASES)
+def test_error_is_raised_with_its_message(call, error, pattern):
+    with pytest.raises(error, match=pattern) as caught:
+        call()
+    assert caught.type is error  # not a subclass, such as NumPy's AxisError
+
+
+# -- the audit: every raise site in src/hermite is reached by some row ---------------------------
+
+
+class Site(NamedTuple):
+    file: str  # e.g. "spline.py"
+    line: int
+    text: str  # the message with "{}" for each formatted field
+    template: str  # a regex for the whole message: literal text, ".*" for each field
+    fragment: str  # the longest literal piece
+
+
+def raise_sites() -> list[Site]:
+    """Every ``raise ValueError(...)`` and ``raise TypeError(...)`` in the package's modules."""
+    sites = []
+    for path in sorted(SOURCE.glob("*.py")):
+        if path.name in NOT_AUDITED:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not (isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call)):
+                continue
+            func = node.exc.func
+            if not (isinstance(func, ast.Name) and func.id in {"ValueError", "TypeError"}):
+                continue
+            assert len(node.exc.args) == 1, f"{path.name}:{node.lineno}: one message expected"
+            (message,) = node.exc.args
+            parts = message.values if isinstance(message, ast.JoinedStr) else [message]
+            literals = [
+                part.value
+                if isinstance(part, ast.Constant) and isinstance(part.value, str)
+                else None
+                for part in parts
+            ]
+            sites.append(
+                Site(
+                    file=path.name,
+                    line=node.lineno,
+                    text="".join("{}" if piece is None else piece for piece in literals),
+                    template="".join(
+                        ".*" if piece is None else re.escape(piece) for piece in literals
+                    ),
+                    fragment=max((piece for piece in literals if piece), key=len, default=""),
+                )
+            )
+    return sites
+
+
+def id_stem(row_id: str) -> str:
+    return row_id.split("-", 1)[0]
+
+
+def module_stem(file: str) -> str:
+    return Path(file).stem.lstrip("_")
+
+
+def run_rows() -> list[tuple[str, str, int, str]]:
+    """(row id, file and line the exception was raised at, message) for every row."""
+    raised = []
+    for row in CASES:
+        call, error, _ = row.values
+        try:
+            call()
+        except error as exception:
+            origin = traceback.extract_tb(exception.__traceback__)[-1]
+            path = Path(origin.filename).resolve()
+            file = path.name if path.parent == SOURCE else str(path)
+            raised.append((row.id, file, origin.lineno, str(exception)))
+        else:
+            pytest.fail(f"{row.id}: nothing raised")
+    return raised
+
+
+def test_every_raise_site_is_covered():
+    sites = raise_sites()
+    assert len(sites) > 50, "the source scan found too few raise sites"
+    unreachable = set()
+    for key in UNREACHABLE:
+        file, start = key.split(": ", 1)
+        matches = [site for site in sites if site.file == file and site.text.startswith(start)]
+        assert len(matches) == 1, f"UNREACHABLE entry {key!r} matches {len(matches)} sites"
+        unreachable.add(matches[0])
+
+    raised = run_rows()
+    by_site: dict[tuple[str, int], list[str]] = {}
+    for row_id, file, line, message in raised:
+        assert module_stem(file) == id_stem(row_id), f"{row_id} raised in {file}:{line}"
+        assert re.search(r"`\w+`", message), f"{row_id}: message names no argument: {message}"
+        by_site.setdefault((file, line), []).append(message)
+
+    site_lines = {(site.file, site.line) for site in sites}
+    for site in sites:
+        messages = by_site.get((site.file, site.line), [])
+        if site in unreachable:
+            assert not messages, f"{site.file}:{site.line} is listed as unreachable but was raised"
+            continue
+        assert messages, f"no row raises from {site.file}:{site.line}: {site.text!r}"
+        assert len(site.fragment) >= 8, f"{site.file}:{site.line}: no literal text to check"
+        assert any(site.fragment in message for message in messages)
+        assert any(re.fullmatch(site.template, message, re.DOTALL) for message in messages), (
+            f"{site.file}:{site.line}: no message has the wording {site.text!r}: {messages}"
+        )
+    stray = set(by_site) - site_lines
+    assert not stray, f"rows raised from places that are not raise sites: {stray}"
+
+    sites_per_module = Counter(module_stem(site.file) for site in sites if site not in unreachable)
+    rows_per_module = Counter(id_stem(row.id) for row in CASES)
+    for module, count in sites_per_module.items():
+        assert rows_per_module[module] >= count, f"{module}: {count} sites, fewer rows"
