@@ -1,16 +1,18 @@
-"""The README's main job, ``python -m hermite``."""
+"""``python -m hermite`` with no command: a printed path (the demo and car have their tests)."""
 
 from __future__ import annotations
 
-import runpy
+import subprocess
+import sys
 
 import numpy as np
 
 
-def test_main_prints_points_on_the_path(capsys, monkeypatch):
-    monkeypatch.setattr("sys.argv", ["python -m hermite"])
-    runpy.run_module("hermite", run_name="__main__")
-    lines = capsys.readouterr().out.strip().splitlines()
+def test_main_prints_points_on_the_path():
+    run = subprocess.run(
+        [sys.executable, "-m", "hermite"], capture_output=True, text=True, check=True, timeout=600
+    )
+    lines = run.stdout.strip().splitlines()
     assert lines[0].startswith("HermiteSpline(n_points=4, dim=3, n_segments=4, closed=True)")
     rows = np.array([[float(x) for x in line.split()] for line in lines[2:]])
     assert rows.shape == (17, 4)

@@ -11,10 +11,10 @@ table = hermite.ArcLengthTable(path)
 d = np.linspace(0, table.length, 24, endpoint=False)
 
 figure, axes = plt.subplots(figsize=(4.8, 4.2))
-axes.plot(*path(u).T, color="0.3", lw=1.5)
+axes.plot(*path(u).T, color="0.8", lw=4)
 axes.plot(*path.points.T, "s", color="black", ms=5, label="points")
 axes.quiver(*table.sample_by_distance(d).T, *table.sample_by_distance(d, nu=1).T,
-            angles="xy", scale_units="xy", scale=1 / 0.7, width=0.006,
+            angles="xy", scale_units="xy", scale=1 / 0.7, width=0.009,
             color="tab:blue", label="unit tangents at equal distances")  # fmt: skip
 axes.set_aspect("equal")
 axes.legend(fontsize=8, loc="lower right")
