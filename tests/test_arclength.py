@@ -707,8 +707,11 @@ def test_evenly_spaced_arguments():
         table.evenly_spaced()
     with pytest.raises(ValueError, match="`n`"):
         table.evenly_spaced(n=3, spacing=0.5)
-    for bad in (0, -2, 2.5, True):
-        with pytest.raises(ValueError, match="`n`"):
+    for bad in (0, -2):
+        with pytest.raises(ValueError, match="`n` must be in"):
+            table.evenly_spaced(n=bad)
+    for bad in (2.5, True):
+        with pytest.raises(TypeError, match="`n` must be an integer"):
             table.evenly_spaced(n=bad)
     for bad in (0.0, -1.0):
         with pytest.raises(ValueError, match="`spacing`"):

@@ -16,6 +16,7 @@ import traceback
 from collections import Counter
 from pathlib import Path
 from typing import NamedTuple
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -25,6 +26,7 @@ from hermite import (
     ArcLengthTable,
     FrameTable,
     HermiteSpline,
+    car,
     catmull_rom,
     hermite_basis,
     hermite_matrix,
@@ -33,6 +35,8 @@ from hermite import (
 )
 from hermite import quaternion as quat
 from hermite.basis import derivative_coefficients  # public in hermite.basis, not re-exported
+from hermite.car import CarRide
+from hermite.demo import Explainer
 
 SOURCE = Path(hermite.__file__).resolve().parent
 
@@ -62,12 +66,20 @@ def loop3d() -> ArcLengthTable:
     return ArcLengthTable(catmull_rom(RING, closed=True))
 
 
+def without_ffmpeg(call):
+    """Run ``call`` as on a machine where matplotlib finds no ffmpeg."""
+    from matplotlib.animation import FFMpegWriter
+
+    with mock.patch.object(FFMpegWriter, "isAvailable", return_value=False):
+        return call()
+
+
 def esc(text: str) -> str:
     return re.escape(text)
 
 
-# Values in some messages are NumPy scalars, whose repr differs between NumPy 1 and 2
-# (``5.0`` or ``np.float64(5.0)``); such patterns stop before the value.
+# Messages print values as Python numbers (``5.0``, never ``np.float64(5.0)``); some patterns
+# stop before a value that depends on the test curve's length.
 CASES = [
     # -- _validation.py: as_float_array ---------------------------------------------------------
     pytest.param(
@@ -354,7 +366,7 @@ CASES = [
     pytest.param(
         lambda: table2d().sample_by_distance(np.array([0.5, np.nan])),
         ValueError,
-        esc("`d` must be finite, got "),
+        esc("`d` must be finite, got nan at index (1,)"),
         id="arclength-nan-distance-array",
     ),
     pytest.param(
@@ -366,7 +378,7 @@ CASES = [
     pytest.param(
         lambda: loop3d().sample_by_distance(float("inf")),
         ValueError,
-        esc("`d` must be finite, got "),
+        esc("`d` must be finite, got inf"),
         id="arclength-infinite-distance-scalar-closed",
     ),
     pytest.param(
@@ -378,7 +390,8 @@ CASES = [
     pytest.param(
         lambda: ArcLengthTable(line2d(), out_of_range="error").sample_by_distance([0.5, 5.0]),
         ValueError,
-        r"`d` must lie in \[0, [0-9.]+\] on this open curve with out_of_range='error', got ",
+        r"`d` must lie in \[0, [0-9.]+\] on this open curve with out_of_range='error', "
+        r"got 5\.0 at index \(1,\)$",
         id="arclength-distance-beyond-end",
     ),
     pytest.param(
@@ -396,7 +409,7 @@ CASES = [
     pytest.param(
         lambda: table2d().distance_at([0.5, -0.5]),
         ValueError,
-        esc("`u` must lie in [0, 1] for this open spline, got "),
+        esc("`u` must lie in [0, 1] for this open spline, got -0.5"),
         id="arclength-distance-at-parameter-outside",
     ),
     pytest.param(
@@ -413,8 +426,8 @@ CASES = [
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(n=2.5),
-        ValueError,
-        esc("`n` must be a positive integer, got 2.5"),
+        TypeError,
+        esc("`n` must be an integer, got 2.5"),
         id="arclength-evenly-spaced-float-n",
     ),
     pytest.param(
@@ -659,8 +672,14 @@ CASES = [
     pytest.param(
         lambda: quat.to_matrix([0.0, 1e200, 1e200, 0.0]),
         ValueError,
-        esc("`q` are too large: the result overflows float64"),
+        esc("`q` is too large: the result overflows float64"),
         id="quaternion-to-matrix-overflow",
+    ),
+    pytest.param(
+        lambda: quat.inverse([5e-324, 0.0, 0.0, 0.0]),
+        ValueError,
+        esc("`q` is too small to invert: the result overflows float64"),
+        id="quaternion-inverse-tiny",
     ),
     pytest.param(
         lambda: quat.identity(3),
@@ -848,13 +867,19 @@ CASES = [
     pytest.param(
         lambda: catmull_rom([[0.0], [1e308], [-1e308]], alpha=0.0),
         ValueError,
-        esc("`points` are too large: the tangents overflow float64 (scale the points down)"),
+        esc("`points` and `tension` give tangents that overflow float64: scale the points down"),
         id="tangents-catmull-rom-overflow",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0], [1.0], [3.0]], tension=-1e308),
+        ValueError,
+        esc("`points` and `tension` give tangents that overflow float64"),
+        id="tangents-catmull-rom-huge-tension",
     ),
     pytest.param(
         lambda: kochanek_bartels([[0.0], [1e308], [-1e308]]),
         ValueError,
-        esc("`points` are too large: the tangents overflow float64 (scale the points down)"),
+        esc("`points`, `tension`, `continuity` and `bias` give tangents that overflow float64"),
         id="tangents-kochanek-bartels-overflow",
     ),
     pytest.param(
@@ -869,6 +894,49 @@ CASES = [
         esc("`bias` must be a scalar or have shape (3,) (one per point), got shape (3, 1)"),
         id="tangents-per-point-bias-shape",
     ),
+    # -- car.py and demo.py: the programs behind python -m hermite car / demo --------------
+    pytest.param(
+        lambda: CarRide(track=catmull_rom([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])),
+        ValueError,
+        esc("`track` must be a closed spline: the car drives laps"),
+        id="car-open-track",
+    ),
+    pytest.param(
+        lambda: CarRide(speed=float("nan")),
+        ValueError,
+        esc("`speed` must be positive and finite, got nan"),
+        id="car-nan-speed",
+    ),
+    pytest.param(
+        lambda: car.animate(CarRide(), n_frames=0),
+        ValueError,
+        esc("`n_frames` must be at least 1, got 0"),
+        id="car-no-frames",
+    ),
+    pytest.param(
+        lambda: car.animation_writer("lap.webm"),
+        ValueError,
+        esc("`out` must end in .gif or .mp4, got 'lap.webm'"),
+        id="car-unknown-format",
+    ),
+    pytest.param(
+        lambda: without_ffmpeg(lambda: car.animation_writer("lap.mp4")),
+        ValueError,
+        esc("`out` asks for an MP4, but ffmpeg is not installed: use a .gif name"),
+        id="car-mp4-without-ffmpeg",
+    ),
+    pytest.param(
+        lambda: Explainer([[0.0, 0.0]]),
+        ValueError,
+        esc("`points` must have shape (n, 2) with n >= 2, got (1, 2)"),
+        id="demo-one-point",
+    ),
+    pytest.param(
+        lambda: Explainer([[0.0, 0.0], [1.0, 1.0]], tangents=[[1.0, 0.0]]),
+        ValueError,
+        esc("`tangents` must have the shape of `points`, (2, 2), got (1, 2)"),
+        id="demo-tangent-count",
+    ),
 ]
 
 # Raise sites no public call can reach, keyed by "file: start of the message", with the reason.
@@ -881,10 +949,7 @@ UNREACHABLE = {
 
 
 # Modules of src/hermite outside the library's API, whose errors this file does not audit.
-NOT_AUDITED = {
-    "car.py": "the `python -m hermite car` demo, not exported by hermite",
-    "demo.py": "the `python -m hermite demo` explainer (needs matplotlib), not exported by hermite",
-}
+NOT_AUDITED: dict[str, str] = {}
 
 
 @pytest.mark.parametrize(("call", "error", "pattern"), CASES)

@@ -176,7 +176,8 @@ def check_call(fn: Callable[..., object], *args: object, **kwargs: object) -> ob
         pytest.fail(f"{call} raised {type(error).__name__}: {error}", pytrace=False)
     if refusal is not None:
         message = str(refusal)
-        named = {m.split()[0] for m in BACKTICKED.findall(message) if m.split()}
+        # `roll[0]` names the argument `roll` (its first part)
+        named = {m.split()[0].split("[")[0] for m in BACKTICKED.findall(message) if m.split()}
         allowed = _parameter_names(fn, kwargs)
         assert named & allowed if allowed else named, (
             f"{call} raised {type(refusal).__name__} naming no argument of {sorted(allowed)} "

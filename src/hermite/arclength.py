@@ -285,13 +285,13 @@ class ArcLengthTable:
         return as_float_array(d, "d")
 
     def _raise_bad_distance(self, distances: FloatArray, index: int, clamp: bool) -> None:
-        value = distances.reshape(-1)[index]
-        where = np.unravel_index(index, distances.shape) if distances.ndim else ()
+        value = float(distances.reshape(-1)[index])  # a Python float: its repr is the number
+        where = tuple(int(i) for i in np.unravel_index(index, distances.shape))
         if not math.isfinite(value):
-            raise ValueError(f"`d` must be finite, got {value!r} at index {tuple(where)}")
+            raise ValueError(f"`d` must be finite, got {value!r} at index {where}")
         raise ValueError(
             f"`d` must lie in [0, {self.length!r}] on this open curve with "
-            f"out_of_range='error', got {value!r} at index {tuple(where)}"
+            f"out_of_range='error', got {value!r} at index {where}"
         )
 
     def param_at(self, d: npt.ArrayLike, out_of_range: OutOfRange | None = None) -> FloatArray:
@@ -352,7 +352,7 @@ class ArcLengthTable:
         params = as_float_array(u, "u")
         n_segments = self._spline.n_segments
         if not self._spline.closed and params.size:
-            low, high = params.min(), params.max()
+            low, high = float(params.min()), float(params.max())
             if low < 0.0 or high > n_segments:
                 raise ValueError(
                     f"`u` must lie in [0, {n_segments}] for this open spline, "
@@ -457,7 +457,7 @@ class ArcLengthTable:
         length = self.length
         if n is not None:
             if isinstance(n, bool) or not isinstance(n, int | np.integer):
-                raise ValueError(f"`n` must be a positive integer, got {n!r}")
+                raise TypeError(f"`n` must be an integer, got {n!r}")
             if not 1 <= n <= _MAX_POINTS:
                 raise ValueError(f"`n` must be in [1, {_MAX_POINTS}], got {n!r}")
             distances = np.linspace(0.0, length, int(n), endpoint=not self._spline.closed)

@@ -204,8 +204,8 @@ class FrameTable:
             keys, angles = roll
         except (TypeError, ValueError):
             raise ValueError("`roll` must be a pair (distances, angles)") from None
-        distances = as_float_array(keys, "roll").reshape(-1)  # the distances
-        values = as_float_array(angles, "roll").reshape(-1)  # the angles
+        distances = as_float_array(keys, "roll[0]").reshape(-1)  # the distances
+        values = as_float_array(angles, "roll[1]").reshape(-1)  # the angles
         if distances.shape != values.shape or distances.size == 0:
             raise ValueError(
                 "`roll` needs as many angles as distances (at least one), got "
@@ -221,8 +221,8 @@ class FrameTable:
                 if distances[-1] > lap or values[-1] != values[0]:
                     raise ValueError(
                         "`roll` on a closed curve: a key a lap after the first must repeat "
-                        f"its angle, got {values[-1]!r} at {distances[-1]!r} after "
-                        f"{values[0]!r} at {distances[0]!r}"
+                        f"its angle, got {float(values[-1])!r} at {float(distances[-1])!r} "
+                        f"after {float(values[0])!r} at {float(distances[0])!r}"
                     )
             else:
                 distances = np.append(distances, lap)

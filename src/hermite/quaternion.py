@@ -75,9 +75,9 @@ def _lead_shape(names: str, *arrays: FloatArray) -> tuple[int, ...]:
         raise ValueError(f"{names} must broadcast together, got shapes {shapes}") from None
 
 
-def _finite(result: FloatArray, names: str) -> FloatArray:
+def _finite(result: FloatArray, problem: str) -> FloatArray:
     if not np.isfinite(result).all():
-        raise ValueError(f"{names} are too large: the result overflows float64")
+        raise ValueError(f"{problem}: the result overflows float64")
     return result
 
 
@@ -138,7 +138,7 @@ def multiply(p: npt.ArrayLike, q: npt.ArrayLike) -> FloatArray:
             ],
             axis=-1,
         )
-    return _finite(product, "`p` and `q`")
+    return _finite(product, "`p` and `q` are too large")
 
 
 def conjugate(q: npt.ArrayLike) -> FloatArray:
@@ -166,7 +166,7 @@ def inverse(q: npt.ArrayLike) -> FloatArray:
     norm = _nonzero_norm(array, "q")
     with np.errstate(under="ignore", over="ignore"):  # checked by _finite
         result: FloatArray = conjugate(array) / norm / norm  # norm**2 could overflow
-    return _finite(result, "`q`")
+    return _finite(result, "`q` is too small to invert")
 
 
 def normalize(q: npt.ArrayLike) -> FloatArray:
@@ -233,7 +233,7 @@ def rotate(q: npt.ArrayLike, v: npt.ArrayLike) -> FloatArray:
     with np.errstate(over="ignore", invalid="ignore"):  # checked by _finite
         cross = np.cross(axis, vectors)
         result: FloatArray = vectors + 2.0 * w * cross + 2.0 * np.cross(axis, cross)
-    return _finite(result, "`q` and `v`")
+    return _finite(result, "`q` and `v` are too large")
 
 
 def to_matrix(q: npt.ArrayLike) -> FloatArray:
@@ -258,7 +258,7 @@ def to_matrix(q: npt.ArrayLike) -> FloatArray:
             ],
             axis=-2,
         )
-    return _finite(matrix, "`q`")
+    return _finite(matrix, "`q` is too large")
 
 
 def from_matrix(matrix: npt.ArrayLike) -> FloatArray:

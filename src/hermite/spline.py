@@ -282,7 +282,7 @@ class HermiteSpline:
             self._extrapolate if extrapolate is None else check_flag(extrapolate, "extrapolate")
         )
         if not self._closed and not allow_outside and params.size:
-            low, high = params.min(), params.max()
+            low, high = float(params.min()), float(params.max())
             if low < 0.0 or high > self.n_segments:
                 bad = low if low < 0.0 else high
                 raise ValueError(

@@ -128,10 +128,11 @@ def _catmull_rom_knot_tangents(
     return slope * dt_out[:, np.newaxis], slope * dt_in[:, np.newaxis]
 
 
-def _check_finite_tangents(tangents: FloatArray) -> None:
+def _check_finite_tangents(tangents: FloatArray, inputs: str) -> None:
     if not np.isfinite(tangents).all():
         raise ValueError(
-            "`points` are too large: the tangents overflow float64 (scale the points down)"
+            f"{inputs} give tangents that overflow float64: scale the points down, "
+            "or bring the shape parameters nearer 0"
         )
 
 
@@ -195,7 +196,7 @@ def catmull_rom(
 
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
         tangents = _catmull_rom_tangents(knots, exponent, scale, closed, condition, given)
-    _check_finite_tangents(tangents)
+    _check_finite_tangents(tangents, "`points` and `tension`")
     return HermiteSpline(knots, tangents, closed=closed, extrapolate=extrapolate)
 
 
@@ -302,5 +303,5 @@ def kochanek_bartels(
         if not closed:
             _apply_end_condition(outgoing, incoming, knots, condition, given)
         tangents = _segment_tangents(outgoing, incoming, closed)
-    _check_finite_tangents(tangents)
+    _check_finite_tangents(tangents, "`points`, `tension`, `continuity` and `bias`")
     return HermiteSpline(knots, tangents, closed=closed, extrapolate=extrapolate)
