@@ -56,6 +56,7 @@ PICK_RADIUS = 10.0  # pixels: how close a press must be to grab a point or a han
 RACE_FRAMES = 120  # frames per lap of the race between uniform t and uniform distance
 _CURVE_SAMPLES = 100  # points drawn per segment
 _ARROWS_PER_SEGMENT = 4
+_TRAIL = 6  # earlier frames shown behind each racing marker
 _ERROR_SAMPLES = 400  # distances per segment at which the distance error is measured
 _REFERENCE_TOLERANCE = 1e-12
 
@@ -227,8 +228,8 @@ class Explainer:
         ax.tick_params(labelsize=7)
 
     @staticmethod
-    def _build_race(ax_naive: Any, ax_arc: Any) -> dict[str, tuple[Any, Any]]:
-        """The two race panels: the curve (drawn by refresh) and one marker each."""
+    def _build_race(ax_naive: Any, ax_arc: Any) -> dict[str, tuple[Any, Any, Any]]:
+        """The two race panels: the curve (drawn by refresh), a marker and its trail each."""
         markers = {}
         for ax, name, title in (
             (ax_naive, "naive", "equal steps of t"),
@@ -239,8 +240,9 @@ class Explainer:
             ax.set_xticks([])
             ax.set_yticks([])
             (line,) = ax.plot([], [], color="0.6")
+            (trail,) = ax.plot([], [], ".", color="tab:red", alpha=0.35, markersize=5)
             (dot,) = ax.plot([], [], "o", color="tab:red", markersize=7)
-            markers[name] = (line, dot)
+            markers[name] = (line, dot, trail)
         return markers
 
     # ------------------------------------------------------------------------------ state
@@ -296,7 +298,7 @@ class Explainer:
         arrow_u = np.linspace(0.0, self.n_segments, _ARROWS_PER_SEGMENT * self.n_segments + 1)
         self.velocity_arrows.remove()
         self.velocity_arrows = self._draw_arrows(self.spline(arrow_u), self.spline(arrow_u, nu=1))
-        for line, _ in self.race_markers.values():
+        for line, *_ in self.race_markers.values():
             line.set_data(*curve.T)
         for ax in (self.ax, self.ax_naive, self.ax_arc):
             ax.relim()
@@ -364,16 +366,24 @@ class Explainer:
         The naive marker is at ``t = frame / RACE_FRAMES * n_segments``; the other is at the
         parameter of distance ``frame / RACE_FRAMES * length`` (certified table).
         """
-        phase = ((self.race_frame if frame is None else frame) % RACE_FRAMES) / RACE_FRAMES
-        naive = phase * self.n_segments
-        arc = float(self.reference.param_at(phase * self.reference.length))
-        return naive, arc
+        naive, arc = self._race_parameters(np.array(self.race_frame if frame is None else frame))
+        return float(naive), float(arc)
 
-    def show_race_frame(self, markers: dict[str, tuple[Any, Any]] | None = None) -> None:
-        """Draw the two markers (of the main figure, or of ``markers``) at the race frame."""
-        for name, u in zip(("naive", "arc"), self.race_parameters(), strict=True):
-            x, y = self.spline(u)
-            (self.race_markers if markers is None else markers)[name][1].set_data([x], [y])
+    def _race_parameters(self, frames: Any) -> tuple[FloatArray, FloatArray]:
+        phase = (np.asarray(frames, dtype=float) % RACE_FRAMES) / RACE_FRAMES
+        return phase * self.n_segments, self.reference.param_at(phase * self.reference.length)
+
+    def show_race_frame(self, markers: dict[str, tuple[Any, Any, Any]] | None = None) -> None:
+        """Draw the two markers (of the main figure, or of ``markers``) at the race frame.
+
+        Each trails dots at its last few frames' places, so its speed shows in a still image.
+        """
+        frames = np.arange(max(0, self.race_frame - _TRAIL), self.race_frame + 1)
+        for name, u in zip(("naive", "arc"), self._race_parameters(frames), strict=True):
+            places = self.spline(u)
+            _, dot, trail = (self.race_markers if markers is None else markers)[name]
+            dot.set_data(places[-1:, 0], places[-1:, 1])
+            trail.set_data(places[:-1, 0], places[:-1, 1])
 
     def advance(self) -> None:
         """Move the race on one frame (the animation timer calls this)."""
@@ -485,7 +495,7 @@ class Explainer:
         # the race alone, in a small figure of its own: a GIF of the whole window is slow to write
         race_figure, (ax_naive, ax_arc) = plt.subplots(1, 2, figsize=(6.0, 3.0))
         markers = self._build_race(ax_naive, ax_arc)
-        for line, _ in markers.values():
+        for line, *_ in markers.values():
             line.set_data(*self.curve_line.get_data())
         for ax in (ax_naive, ax_arc):
             ax.relim()
