@@ -11,6 +11,7 @@ Run by ``docs/conf.py`` at the start of every build (``builder-inited``); by han
 
 from __future__ import annotations
 
+import logging
 import sys
 from pathlib import Path
 
@@ -71,6 +72,7 @@ def main(target: str | Path) -> Path:
         return marker_naive, marker_even, trail_naive, trail_even
 
     animation = FuncAnimation(figure, draw, frames=FRAMES, blit=False)
+    logging.getLogger("matplotlib.animation").setLevel(logging.WARNING)  # no "saving" chatter
     animation.save(target, writer=PillowWriter(fps=20), dpi=DPI)
     plt.close(figure)
     return target
