@@ -18,11 +18,11 @@ from pathlib import Path
 
 # Headless and deterministic: matplotlib must use Agg before anything imports pyplot.
 os.environ.setdefault("MPLBACKEND", "Agg")
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
 
-import hermite  # noqa: E402
+import hermite
 
 DOCS = Path(__file__).resolve().parent
 GENERATED = DOCS / "_generated"
@@ -31,7 +31,7 @@ GENERATED = DOCS / "_generated"
 
 project = "hermite"
 author = "the hermite developers"
-copyright = "2026, the hermite developers"  # noqa: A001
+copyright = "2026, the hermite developers"
 release = hermite.__version__
 version = ".".join(release.split(".")[:2])
 
@@ -64,17 +64,12 @@ numpydoc_class_members_toctree = False
 numpydoc_attributes_as_param_list = True
 numpydoc_xref_param_type = False
 
-# doctest builder (``sphinx-build -b doctest docs docs/_build/doctest``): the docstrings'
-# examples use the names of their own modules, as pytest's --doctest-modules sees them.
-doctest_global_setup = """
-import numpy as np
-import hermite
-from hermite import *
-from hermite.basis import derivative_coefficients
-from hermite.arclength import ArcLengthTable, sample_by_distance
-from hermite.quaternion import *
-np.set_printoptions(legacy=False)
-"""
+# doctest builder (``sphinx-build -b doctest docs docs/_build/doctest``): it runs the
+# ``.. doctest::`` and ``.. testcode::`` blocks of these pages. The docstrings' own examples
+# are pytest's (``--doctest-modules`` with its NUMBER option and each module's globals), so the
+# plain ``>>>`` blocks that autodoc brings in are left alone here.
+doctest_test_doctest_blocks = ""
+doctest_global_setup = "import numpy as np\nimport hermite\n"
 import doctest as _doctest  # noqa: E402
 
 doctest_default_flags = (
@@ -113,13 +108,42 @@ def _make_animation(app: object) -> None:
     """Write ``_generated/equal_distance.gif`` before the sources are read."""
     script = DOCS / "scripts" / "equal_distance_gif.py"
     spec = importlib.util.spec_from_file_location("_equal_distance_gif", script)
-    assert spec is not None and spec.loader is not None
+    assert spec is not None
+    assert spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
     module.main(GENERATED / "equal_distance.gif")
 
 
+_LAYERS = ("basis", "spline", "tangents", "arclength", "frames")
+
+
+def _public_name(app, env, node, contnode):  # type: ignore[no-untyped-def]
+    """Resolve references to the layer modules' names onto the documented public names.
+
+    The API pages document ``hermite.HermiteSpline`` and friends where users import them, so a
+    docstring's ``:class:`~hermite.spline.HermiteSpline``` or, inside ``hermite.arclength``,
+    ``:attr:`ArcLengthTable.max_error``` would otherwise render as plain text.
+    """
+    if node.get("refdomain") != "py":
+        return None
+    target = node["reftarget"]
+    parts = target.split(".")
+    if parts[0] == "hermite" and len(parts) > 2 and parts[1] in _LAYERS:
+        public = "hermite." + ".".join(parts[2:])
+    elif parts[0] != "hermite":
+        public = "hermite." + target
+    else:
+        return None
+    domain = env.get_domain("py")
+    return domain.resolve_xref(
+        env, node.get("refdoc", ""), app.builder, node["reftype"], public, node, contnode
+    )
+
+
 def setup(app: object) -> dict[str, object]:
+    """Connect the animation hook and the reference resolver."""
     app.connect("builder-inited", _make_animation)  # type: ignore[attr-defined]
+    app.connect("missing-reference", _public_name)  # type: ignore[attr-defined]
     return {"parallel_read_safe": True}

@@ -15,14 +15,13 @@ from hermite import quaternion
 
 #: The open example curve of the tutorial pages: its segments differ in length, so a uniform
 #: step in ``u`` covers very different distances on each.
-WAYPOINTS = np.array(
-    [[0.0, 0.0], [1.0, 2.4], [2.4, 2.9], [5.6, 1.0], [6.6, 3.4], [9.0, 3.2]]
-)
+WAYPOINTS = np.array([[0.0, 0.0], [1.0, 2.4], [2.4, 2.9], [5.6, 1.0], [6.6, 3.4], [9.0, 3.2]])
 
 #: A closed loop for the equal-distance page and its animation.
 LOOP = np.array(
-    [[0.0, 0.0], [3.0, -0.6], [7.5, 0.2], [8.4, 2.6], [6.0, 3.2], [4.2, 2.0], [1.2, 3.6], [-0.8, 2.0]]
-)
+    [[0.0, 0.0], [3.0, -0.6], [7.5, 0.2], [8.4, 2.6],
+     [6.0, 3.2], [4.2, 2.0], [1.2, 3.6], [-0.8, 2.0]]
+)  # fmt: skip
 
 #: Colours used consistently: parameter-based things orange, distance-based things blue.
 PARAM_COLOR = "tab:orange"
@@ -60,12 +59,11 @@ def draw_curve(ax, spline: hermite.HermiteSpline, knots: bool = True, **style) -
 
 # -- the demo track and the car --------------------------------------------------------------
 
+
 def _track_points() -> np.ndarray:
     """The control points of the package's demo track (``hermite/data/track.csv``)."""
     text = (files("hermite") / "data" / "track.csv").read_text()
-    rows = [
-        line.split("#", 1)[0].replace(",", " ").split() for line in text.splitlines()
-    ]
+    rows = [line.split("#", 1)[0].replace(",", " ").split() for line in text.splitlines()]
     return np.array([[float(x) for x in row] for row in rows if row])
 
 

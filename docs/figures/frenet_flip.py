@@ -28,8 +28,8 @@ panels = [
 ]
 curve = table.sample_by_distance(np.linspace(0.0, table.length, 400))
 extent = np.concatenate([curve, position + textbook, position + minimal, position - textbook])
-figure = plt.figure(figsize=(9.0, 5.6))
-grid = figure.add_gridspec(2, 3, height_ratios=[1.1, 1.0])
+figure = plt.figure(figsize=(9.0, 5.0))
+grid = figure.add_gridspec(2, 3, height_ratios=[0.9, 1.0])
 for i, (normal, color, title) in enumerate(panels):
     axes = figure.add_subplot(grid[0, i], projection="3d")
     axes.plot(*curve.T, color="0.2", lw=1.5)

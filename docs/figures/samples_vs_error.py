@@ -31,12 +31,12 @@ axes.axhline(default_error, color="tab:green", lw=1)
 axes.axhline(default.max_error, color="tab:green", lw=1, ls="--")
 axes.annotate(
     "default certified table (tolerance 1e-10):\nmeasured (solid), max_error (dashed)",
-    (2.2, default.max_error * 3), color="tab:green", fontsize=8,
-)  # fmt: skip
+    (2.2, default.max_error * 3),
+    color="tab:green",
+    fontsize=8,
+)
 axes.set_xlabel("samples per segment $k$")
 axes.set_ylabel("max $|s(\\mathrm{param\\_at}(d)) - d|$")
-axes.set_title(
-    f"49 segments, length {certified.length:.2f}: fitted slope {slope:.2f}"
-)
+axes.set_title(f"49 segments, length {certified.length:.2f}: fitted slope {slope:.2f}")
 axes.legend(fontsize=8, loc="lower left")
 axes.set_ylim(1e-10, 30)

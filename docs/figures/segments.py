@@ -11,7 +11,8 @@ figure, axes = plt.subplots(figsize=(7.0, 3.0))
 colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
 for i in range(spline.n_segments):
     u = np.linspace(i, i + 1, 60)
-    axes.plot(*spline(u).T, color=colors[i % len(colors)], lw=3, label=f"segment {i}: [{i}, {i + 1})")
+    label = f"segment {i}: [{i}, {i + 1})"
+    axes.plot(*spline(u).T, color=colors[i % len(colors)], lw=3, label=label)
 for i, knot in enumerate(spline.points):
     axes.plot(*knot, "o", color="black", ms=4)
     axes.annotate(f"$u={i}$", knot, textcoords="offset points", xytext=(5, -12), fontsize=8)

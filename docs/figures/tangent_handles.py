@@ -29,6 +29,7 @@ left.annotate("$P_1$", points[1], textcoords="offset points", xytext=(4, -10))
 left.set_aspect("equal")
 left.set_title("same ends, longer tangents")
 left.set_ylim(-0.3, 3.4)
+left.set_xlim(-0.5, 4.5)
 left.legend(fontsize=7, loc="upper right", ncols=1)
 
 # Right: a Catmull-Rom curve; every segment's handles sit at P0 + T0/3 and P1 - T1/3.

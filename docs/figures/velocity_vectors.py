@@ -17,4 +17,5 @@ axes.quiver(
 )  # fmt: skip
 axes.plot(*position.T, ".", color=PARAM_COLOR, zorder=4)
 axes.set_title(r"$P'(u)$ every $\Delta u = 1/4$ (arrows drawn at a third of their length)")
-axes.margins(0.08)
+axes.set_xlim(-0.5, 10.4)
+axes.set_ylim(-0.3, 4.2)

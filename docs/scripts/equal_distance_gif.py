@@ -19,16 +19,17 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FuncAnimation, PillowWriter
 
-import hermite  # noqa: E402
+import hermite
 
 # the loop of docs/figures/_common.py (LOOP), repeated so this script runs on its own
 LOOP = np.array(
-    [[0.0, 0.0], [3.0, -0.6], [7.5, 0.2], [8.4, 2.6], [6.0, 3.2], [4.2, 2.0], [1.2, 3.6], [-0.8, 2.0]]
-)
+    [[0.0, 0.0], [3.0, -0.6], [7.5, 0.2], [8.4, 2.6],
+     [6.0, 3.2], [4.2, 2.0], [1.2, 3.6], [-0.8, 2.0]]
+)  # fmt: skip
 FRAMES = 60
 DPI = 100
 TRAIL = 6  # earlier positions drawn fading behind each marker
