@@ -1050,3 +1050,36 @@ def test_default_table_and_repr():
     chord = ArcLengthTable(spline, samples_per_segment=3)
     assert chord.n_intervals == 3
     assert "samples_per_segment=3" in repr(chord)
+
+
+@pytest.mark.parametrize("options", [{}, {"samples_per_segment": 7}, {"tolerance": 1e-12}])
+@pytest.mark.parametrize("closed", [False, True])
+def test_node_distances_give_node_parameters_exactly(options, closed):
+    points = [[0.0, 0.0], [4.0, 1.0], [5.0, 5.0], [1.0, 6.0]]
+    table = ArcLengthTable(catmull_rom(points, closed=closed), **options)
+    n = table.spline.n_segments
+    assert table.param_at(0.0) == 0.0
+    assert table.param_at(np.float64(0.0)) == 0.0
+    np.testing.assert_array_equal(table.sample_by_distance(0.0), points[0])
+    np.testing.assert_array_equal(table.evenly_spaced(n=5)[0], points[0])
+    if not closed:
+        assert table.param_at(table.length) == n
+        assert table.param_at(-5.0) == 0.0  # clamped
+        np.testing.assert_array_equal(table.sample_by_distance(table.length), points[-1])
+
+
+def test_numpy_float_distances_match_python_floats():
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [4.0, 1.0], [5.0, 5.0]]))
+    for d in (0.0, 1.25, 3.5, table.length):
+        for nu in (0, 1, 2):
+            expected = table.sample_by_distance(d, nu=nu)
+            np.testing.assert_array_equal(table.sample_by_distance(np.float64(d), nu=nu), expected)
+
+
+def test_frame_options_spelled_out_share_the_default_table():
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [4.0, 1.0, 0.0], [5.0, 5.0, 1.0]]))
+    assert table.frames() is table.frames(up=(0, 0, 1))
+    assert table.frames() is table.frames(mode="rotation_minimizing", up=[0.0, 0.0, 1.0])
+    assert table.frames() is not table.frames(mode="frenet")
+    with pytest.raises(TypeError, match="wobble"):
+        table.frames(wobble=1)

@@ -452,6 +452,10 @@ def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
     start = u_nodes[j]
     span = s_nodes[j + 1] - s_nodes[j]
     sigma = (d - s_nodes[j]) / span if span > 0.0 else 0.0
+    if sigma <= 0.0:  # a node's distance gives the node's parameter exactly, not u + 1 ulp
+        return start
+    if sigma >= 1.0:
+        return u_nodes[j + 1]
     # Clenshaw on row j, of fixed degree and indexed in place: a row view costs more here
     y = 2.0 * sigma - 1.0
     upper = 0.0

@@ -298,6 +298,7 @@ def _params(buffer: FloatArray, d: FloatArray) -> FloatArray:
         x = 2.0 * sigma - 1.0
     else:
         x = np.clip(chebyshev.chebval(2.0 * sigma - 1.0, inverse[j].T, tensor=False), -1, 1)
+        x = np.where(sigma <= 0.0, -1.0, np.where(sigma >= 1.0, 1.0, x))  # nodes exactly
     result: FloatArray = u_nodes[j] + 0.5 * (u_nodes[j + 1] - u_nodes[j]) * (x + 1.0)
     return result
 

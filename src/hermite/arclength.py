@@ -27,6 +27,8 @@ raise ``ValueError`` (``out_of_range="error"``). NaN and infinite distances alwa
 
 from __future__ import annotations
 
+import functools
+import inspect
 import itertools
 import math
 import os
@@ -393,7 +395,7 @@ class ArcLengthTable:
             nu = check_derivative_order(nu, max_order=2)
         clamp = self._clamp if out_of_range is None else self._clamp_for(out_of_range)
         buffer = self._buffer
-        if type(d) is float or type(d) is int:  # the per-frame scalar call: no array
+        if type(d) is float or type(d) is int or type(d) is np.float64:  # per-frame scalar call
             try:
                 x = float(d)
             except OverflowError:  # an int beyond float64
@@ -485,13 +487,15 @@ class ArcLengthTable:
         """
         from hermite.frames import FrameTable
 
-        try:
+        try:  # defaults filled in, so frames() and frames(up=(0, 0, 1)) share one table
+            bound = _frame_table_signature().bind(self, **options)
+            bound.apply_defaults()
             key: tuple[object, ...] | None = (
                 "FrameTable",
-                *sorted((k, _hashable(v)) for k, v in options.items()),
+                *sorted((k, _hashable(v)) for k, v in bound.arguments.items() if k != "table"),
             )
             hash(key)
-        except TypeError:
+        except TypeError:  # an unknown option (FrameTable names it) or an unhashable value
             key = None
         if key is not None and key in self._memo:
             return self._memo[key]
@@ -647,6 +651,13 @@ def _build_certified(
         np.concatenate([piece[2] for piece in pieces]),
         stats,
     )
+
+
+@functools.cache
+def _frame_table_signature() -> inspect.Signature:
+    from hermite.frames import FrameTable
+
+    return inspect.signature(FrameTable)
 
 
 def _hashable(value: object) -> object:
