@@ -31,9 +31,7 @@ import functools
 import inspect
 import itertools
 import math
-import os
 import threading
-from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Literal
 
@@ -41,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hermite import _arclength_kernels as _kernels
+from hermite import _threads
 from hermite._arclength_reference import pack, unpack
 from hermite._validation import (
     FloatArray,
@@ -50,6 +49,7 @@ from hermite._validation import (
     check_derivative_order,
     read_only,
 )
+from hermite.closest import closest_parameter
 from hermite.spline import HermiteSpline
 
 __all__ = ["DEFAULT_TOLERANCE", "ArcLengthTable", "sample_by_distance"]
@@ -321,10 +321,11 @@ class ArcLengthTable:
         clamp = self._clamp_for(out_of_range)
         distances = self._distances(d)
         out = np.empty(distances.shape)
-        bad = _in_parallel(
+        bad = _threads.in_parallel(
             lambda d, o: _kernels.param_at(self._buffer, d, clamp, o),
             distances.reshape(-1),
             out.reshape(-1),
+            _CHUNK_QUERIES,
         )
         if bad >= 0:
             self._raise_bad_distance(distances, bad, clamp)
@@ -363,6 +364,95 @@ class ArcLengthTable:
         out = np.empty(params.shape)
         _kernels.distance_at(self._buffer, params.reshape(-1), out.reshape(-1))
         return out
+
+    def closest_distance(
+        self, points: npt.ArrayLike, near: npt.ArrayLike | None = None, window: float | None = None
+    ) -> FloatArray:
+        """Distance along the curve of its point nearest to each of ``points``.
+
+        Each segment's nearest point is a root of a quintic, found with all the others, so the
+        answer is exact to rounding in the parameter and to the table's accuracy in distance.
+        A bounding-box hierarchy (built once per spline) skips the segments that cannot be
+        nearest, so a batch on a long curve solves only a few segments per point.
+
+        Parameters
+        ----------
+        points : array_like, shape (..., dim)
+            Points in the curve's space.
+        near : array_like, shape (...), optional
+            Distances to search around, such as a follower's distance in the previous frame.
+            Only the stretch of curve within ``window`` of ``near`` is searched (wrapping round
+            a closed curve), so a point where the curve crosses itself, or passes close to
+            itself, keeps to the part of the curve the follower is on instead of jumping to
+            another. Broadcasts against ``points`` without its last axis.
+        window : float, optional
+            How far along the curve from ``near`` to search, either way; only with ``near``.
+            By default a tenth of the length. A window of half the loop or more on a closed
+            curve searches all of it.
+
+        Returns
+        -------
+        ndarray, shape (...)
+            Distances in ``[0, length]``. Where parts of the curve are equally near a point,
+            either may be returned: their distances to the point agree to rounding.
+
+        Examples
+        --------
+        >>> from hermite import catmull_rom
+        >>> line = ArcLengthTable(catmull_rom([[0.0, 0.0], [4.0, 0.0]]))
+        >>> line.closest_distance([[1.0, 3.0], [3.5, -1.0], [9.0, 0.0]])
+        array([1. , 3.5, 4. ])
+
+        A hairpin: the point is a little nearer the outward leg, but a follower coming back
+        along the return leg stays on it.
+
+        >>> hairpin = ArcLengthTable(catmull_rom([[0, 0], [4, 0], [4, 1], [0, 1]]))
+        >>> round(float(hairpin.closest_distance([1.0, 0.45])), 6)
+        0.960895
+        >>> round(float(hairpin.closest_distance([1.0, 0.45], near=hairpin.length)), 6)
+        8.256277
+        """
+        return self.distance_at(self._closest_parameter(points, near, window))
+
+    def closest_point(
+        self, points: npt.ArrayLike, near: npt.ArrayLike | None = None, window: float | None = None
+    ) -> FloatArray:
+        """The point of the curve nearest to each of ``points``, shape ``(..., dim)``.
+
+        Arguments as for :meth:`closest_distance`.
+
+        Examples
+        --------
+        >>> from hermite import catmull_rom
+        >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0], [2.0, 0.0]]))
+        >>> table.closest_point([[0.5, 3.0], [-1.0, 1.0]])
+        array([[0.5, 0. ],
+               [0. , 0. ]])
+        """
+        return self._spline(self._closest_parameter(points, near, window))
+
+    def _closest_parameter(
+        self, points: npt.ArrayLike, near: npt.ArrayLike | None, window: float | None
+    ) -> FloatArray:
+        if near is None:
+            if window is not None:
+                raise ValueError("`window` needs `near`: the distance to search around")
+            return closest_parameter(self._spline, points)
+        start = as_float_array(near, "near")
+        reach = 0.1 * self._length if window is None else as_real(window, "window")
+        if not reach > 0.0:
+            raise ValueError(f"`window` must be positive, got {reach!r}")
+        length, n_segments = self._length, self._spline.n_segments
+        if self._closed:
+            if 2.0 * reach >= length:
+                return closest_parameter(self._spline, points)
+            low = self.param_at(np.mod(start - reach, length))
+            high = self.param_at(np.mod(start + reach, length))
+            high = np.where(high < low, high + n_segments, high)  # the window wraps the seam
+        else:
+            low = self.param_at(np.clip(start - reach, 0.0, length))
+            high = self.param_at(np.clip(start + reach, 0.0, length))
+        return closest_parameter(self._spline, points, np.stack([low, high], axis=-1))
 
     def sample_by_distance(
         self, d: npt.ArrayLike, nu: int = 0, out_of_range: OutOfRange | None = None
@@ -416,10 +506,11 @@ class ArcLengthTable:
             return point
         distances = self._distances(d)
         out = np.empty((*distances.shape, self._dim))
-        bad = _in_parallel(
+        bad = _threads.in_parallel(
             lambda d, o: _kernels.sample(buffer, d, nu, clamp, o),
             distances.reshape(-1),
             out.reshape(-1, out.shape[-1]),
+            _CHUNK_QUERIES,
         )
         if bad >= 0:
             self._raise_bad_distance(distances, bad, clamp)
@@ -576,52 +667,17 @@ class ArcLengthTable:
 _MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more than this
 _CHUNK_SEGMENTS = 4096  # below this a certified build is too quick to be worth threads
 _CHUNK_QUERIES = 65536  # and below this a batch of queries
-_POOL: list[ThreadPoolExecutor] = []
-_POOL_LOCK = threading.Lock()
-
-
-def _workers() -> int:
-    """Threads for large builds and batches: ``HERMITE_NUM_THREADS``, else one per core."""
-    setting = os.environ.get("HERMITE_NUM_THREADS", "")
-    count = int(setting) if setting.isdigit() else (os.cpu_count() or 1)
-    return max(1, min(count, 8))
-
-
-def _pool() -> ThreadPoolExecutor:
-    with _POOL_LOCK:
-        if not _POOL:
-            _POOL.append(ThreadPoolExecutor(max_workers=_workers(), thread_name_prefix="hermite"))
-        return _POOL[0]
-
-
-def _in_parallel(
-    kernel: Callable[[FloatArray, FloatArray], int], queries: FloatArray, out: FloatArray
-) -> int:
-    """Run a query kernel (which releases the GIL) over chunks of ``queries`` in threads.
-
-    Returns the index of the first bad query over all chunks, or -1.
-    """
-    chunks = min(_workers(), queries.shape[0] // _CHUNK_QUERIES)
-    if chunks <= 1:
-        return kernel(queries, out)
-    bounds = np.linspace(0, queries.shape[0], chunks + 1).astype(int)
-    results = list(
-        _pool().map(lambda lo_hi: kernel(queries[slice(*lo_hi)], out[slice(*lo_hi)]),
-                    itertools.pairwise(bounds))
-    )  # fmt: skip
-    bad = [int(lo) + r for lo, r in zip(bounds[:-1], results, strict=True) if r >= 0]
-    return bad[0] if bad else -1
 
 
 def _build_certified(
     coefficients: FloatArray, tolerance: float, absolute: float
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Run the certified build kernel on chunks of segments in threads (see :func:`_workers`).
+    """Run the certified build kernel on chunks of segments in threads (:mod:`hermite._threads`).
 
     The kernel releases the GIL, so the chunks run in parallel; the pieces are then joined.
     """
     n_segments = coefficients.shape[0]
-    workers = min(_workers(), n_segments // _CHUNK_SEGMENTS)
+    workers = min(_threads.workers(), n_segments // _CHUNK_SEGMENTS)
     if workers <= 1:
         return _kernels.build_certified(coefficients, tolerance, absolute, n_segments)
     bounds = np.linspace(0, n_segments, workers + 1).astype(int)

@@ -1,0 +1,165 @@
+"""Closest points on a spline: the parameter of the point of the curve nearest to given points.
+
+This is the spline-level half of :meth:`hermite.ArcLengthTable.closest_distance`, which turns
+the parameters into distances along the curve. Each segment's nearest point comes from all real
+roots of a quintic (see :mod:`hermite._closest_kernels`), so it is exact to rounding, not to a
+sampling step; a bounding-box hierarchy over the segments, built once per spline and kept with
+it, keeps a batch on a long curve from solving every segment.
+"""
+
+from __future__ import annotations
+
+from typing import cast
+
+import numpy as np
+import numpy.typing as npt
+
+from hermite import _closest_kernels as _kernels
+from hermite import _threads
+from hermite._validation import FloatArray, as_float_array, read_only
+from hermite.spline import HermiteSpline
+
+__all__ = ["bounding_boxes", "closest_parameter"]
+
+_CHUNK_QUERIES = 512  # queries per thread at least: each costs microseconds
+_SAFE_SCALE = 1e150  # squared distances of coordinates beyond this could overflow float64
+
+
+def bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
+    """The box hierarchy over ``spline``'s segments, built on first use and kept with it.
+
+    Returns
+    -------
+    boxes : ndarray, shape (nodes, 2, dim)
+        Lower and upper corners. Rows ``level_starts[0]:level_starts[1]`` are the segments'
+        boxes, each holding the segment's four Bezier control points (the segment lies in
+        their convex hull); each further level boxes pairs of neighbours of the level below.
+    level_starts : ndarray of int64, shape (levels + 1,)
+        First row of each level, and the number of rows.
+
+    Examples
+    --------
+    >>> from hermite import catmull_rom
+    >>> boxes, starts = bounding_boxes(catmull_rom([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0]]))
+    >>> starts  # two segment boxes, then the root
+    array([0, 2, 3])
+    >>> boxes[2].round(4)  # the curve bulges above y = 2 between the last two points
+    array([[0.    , 0.    ],
+           [3.    , 2.3065]])
+    """
+    cached = spline._memo.get(("bounding_boxes",))
+    if cached is not None:
+        return cast(tuple[FloatArray, np.ndarray], cached)
+    control = spline.to_bezier()
+    level = np.stack([control.min(axis=1), control.max(axis=1)], axis=1)
+    levels = [level]
+    while len(level) > 1:
+        if len(level) % 2:  # the odd one out is boxed alone
+            level = np.concatenate([level, level[-1:]])
+        pairs = level.reshape(-1, 2, 2, level.shape[-1])
+        level = np.stack([pairs[:, :, 0].min(axis=1), pairs[:, :, 1].max(axis=1)], axis=1)
+        levels.append(level)
+    starts = np.cumsum([0] + [len(rows) for rows in levels]).astype(np.int64)
+    result = (read_only(np.concatenate(levels)), starts)
+    spline._memo[("bounding_boxes",)] = result
+    return result
+
+
+def closest_parameter(
+    spline: HermiteSpline, points: npt.ArrayLike, windows: npt.ArrayLike | None = None
+) -> FloatArray:
+    """Parameter ``u`` of the point of ``spline`` nearest to each of ``points``.
+
+    Parameters
+    ----------
+    spline : HermiteSpline
+        The curve.
+    points : array_like, shape (..., dim)
+        Points in the spline's space.
+    windows : array_like, shape (..., 2), optional
+        Search only ``u`` in ``[low, high]`` for each point (broadcast against ``points``).
+        On a closed spline ``high`` may run past ``n_segments`` (the window wraps round) as
+        long as the window is at most one lap; on an open one it is clipped to the domain.
+        Without windows the whole curve is searched.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Parameters in ``[0, n_segments]``. Where two parts of the curve are equally near, either
+        may be returned; their distances to the point agree to rounding.
+
+    Examples
+    --------
+    >>> from hermite import catmull_rom
+    >>> line = catmull_rom([[0.0, 0.0], [2.0, 0.0], [4.0, 0.0]])
+    >>> closest_parameter(line, [[1.0, 3.0], [3.5, -1.0], [9.0, 0.0]])
+    array([0.5 , 1.75, 2.  ])
+    >>> closest_parameter(line, [1.0, 3.0], windows=[1.0, 2.0])  # only the second segment
+    array(1.)
+    """
+    if not isinstance(spline, HermiteSpline):
+        raise TypeError(f"`spline` must be a HermiteSpline, got {type(spline).__name__}")
+    queries = as_float_array(points, "points")
+    if queries.ndim == 0 or queries.shape[-1] != spline.dim:
+        raise ValueError(
+            f"`points` must have shape (..., {spline.dim}) for this {spline.dim}D spline, "
+            f"got shape {queries.shape}"
+        )
+    shape = queries.shape[:-1]
+    flat = queries.reshape(-1, spline.dim)
+    coefficients = spline.coefficients
+    # power-of-two rescaling is exact, and keeps squared distances within float64
+    extent = max(float(np.abs(coefficients).max()), float(np.abs(flat).max(initial=0.0)))
+    factor = 1.0
+    if extent > _SAFE_SCALE or 0.0 < extent < 1.0 / _SAFE_SCALE:
+        factor = float(2.0 ** -np.round(np.log2(extent)))
+        coefficients, flat = coefficients * factor, flat * factor
+    out = np.empty(flat.shape[0])
+    if windows is None:
+        boxes, starts = bounding_boxes(spline)
+        boxes = boxes * factor if factor != 1.0 else boxes
+        _threads.in_parallel(
+            lambda q, o: _kernels.closest_on_curve(coefficients, boxes, starts, q, o),
+            flat, out, _CHUNK_QUERIES,
+        )  # fmt: skip
+        return out.reshape(shape)
+    ranges = _check_windows(windows, shape, spline)
+    # each query row carries its point and its window, so the rows can be split among threads
+    _threads.in_parallel(
+        lambda q, o: _kernels.closest_in_windows(
+            coefficients,
+            np.ascontiguousarray(q[:, :-2]),
+            np.ascontiguousarray(q[:, -2:]),
+            spline.closed,
+            o,
+        ),
+        np.ascontiguousarray(np.concatenate([flat, ranges], axis=1)), out, _CHUNK_QUERIES,
+    )  # fmt: skip
+    return out.reshape(shape)
+
+
+def _check_windows(
+    windows: npt.ArrayLike, shape: tuple[int, ...], spline: HermiteSpline
+) -> FloatArray:
+    """Windows as (m, 2) rows matching the flattened points, clipped to the spline's domain."""
+    ranges = as_float_array(windows, "windows")
+    if ranges.ndim == 0 or ranges.shape[-1] != 2:
+        raise ValueError(f"`windows` must have shape (..., 2) (low, high), got {ranges.shape}")
+    try:
+        ranges = np.broadcast_to(ranges, (*shape, 2)).reshape(-1, 2)
+    except ValueError:
+        raise ValueError(
+            f"`windows` of shape {ranges.shape} must broadcast against points of shape {shape}"
+        ) from None
+    low, high = ranges[:, 0], ranges[:, 1]
+    n = spline.n_segments
+    if np.any(high < low):
+        raise ValueError("`windows` must have low <= high in every row")
+    if spline.closed:
+        if np.any(high - low > n):
+            raise ValueError(f"`windows` must span at most one lap ({n}) of this closed spline")
+        shift = np.floor(low / n) * n  # the window's start moved into [0, n)
+        low, high = low - shift, high - shift
+    else:
+        low, high = np.clip(low, 0.0, n), np.clip(high, 0.0, n)
+    return np.stack([low, high], axis=1)
