@@ -32,3 +32,50 @@ class NumpyChordTable:
         t = (u - segment)[:, np.newaxis]
         a = self.coefficients[segment]
         return ((a[:, 3] * t + a[:, 2]) * t + a[:, 1]) * t + a[:, 0]
+
+
+class NumpyClosestPoint:
+    """Brute-force closest point: every dense sample of the curve, then Newton refinement.
+
+    The reference a user would write without hermite: sample ``samples`` points per segment,
+    take the nearest sample to each query (all pairs, in chunks), then polish its parameter
+    with Newton steps on ``(P(u) - X) . P'(u) = 0`` within the neighbouring sample steps.
+    """
+
+    def __init__(self, spline: hermite.HermiteSpline, samples: int = 16, chunk: int = 256) -> None:
+        self.coefficients = np.asarray(spline.coefficients)
+        self.n_segments = self.coefficients.shape[0]
+        self.samples = samples
+        self.u = np.arange(self.n_segments * samples + 1) / samples
+        self.points = spline(self.u)
+        self.squared_norms = np.sum(self.points**2, axis=1)
+        self.chunk = chunk
+
+    def _evaluate(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        segment = np.minimum(u.astype(int), self.n_segments - 1)
+        t = (u - segment)[:, None]
+        c = self.coefficients[segment]
+        position = c[:, 0] + t * (c[:, 1] + t * (c[:, 2] + t * c[:, 3]))
+        velocity = c[:, 1] + t * (2.0 * c[:, 2] + t * 3.0 * c[:, 3])
+        acceleration = 2.0 * c[:, 2] + 6.0 * t * c[:, 3]
+        return position, velocity, acceleration
+
+    def closest_parameter(self, queries: np.ndarray) -> np.ndarray:
+        nearest = np.empty(len(queries), dtype=int)
+        for start in range(0, len(queries), self.chunk):
+            block = queries[start : start + self.chunk]
+            # |p - x|^2 without the |x|^2 term, which does not change the argmin
+            scores = self.squared_norms[None, :] - 2.0 * block @ self.points.T
+            nearest[start : start + self.chunk] = np.argmin(scores, axis=1)
+        step = 1.0 / self.samples
+        low = np.maximum(self.u[nearest] - step, 0.0)
+        high = np.minimum(self.u[nearest] + step, float(self.n_segments))
+        u = self.u[nearest]
+        for _ in range(8):
+            position, velocity, acceleration = self._evaluate(u)
+            gap = position - queries
+            slope = np.sum(velocity**2, axis=1) + np.sum(gap * acceleration, axis=1)
+            value = np.sum(gap * velocity, axis=1)
+            safe = np.where(slope > 0.0, slope, 1.0)
+            u = np.clip(np.where(slope > 0.0, u - value / safe, u), low, high)
+        return u

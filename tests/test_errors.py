@@ -24,10 +24,13 @@ import pytest
 import hermite
 from hermite import (
     ArcLengthTable,
+    DistanceProfile,
+    Follower,
     FrameTable,
     HermiteSpline,
     car,
     catmull_rom,
+    closest_parameter,
     hermite_basis,
     hermite_matrix,
     kochanek_bartels,
@@ -893,6 +896,143 @@ CASES = [
         ValueError,
         esc("`bias` must be a scalar or have shape (3,) (one per point), got shape (3, 1)"),
         id="tangents-per-point-bias-shape",
+    ),
+    # -- arclength.py, closest.py: nearest points ----------------------------------------------
+    pytest.param(
+        lambda: table2d().closest_distance([0.0, 0.0], window=1.0),
+        ValueError,
+        esc("`window` needs `near`: the distance to search around"),
+        id="arclength-window-without-near",
+    ),
+    pytest.param(
+        lambda: table2d().closest_point([0.0, 0.0], near=0.5, window=-1.0),
+        ValueError,
+        esc("`window` must be positive, got -1.0"),
+        id="arclength-negative-window",
+    ),
+    pytest.param(
+        lambda: closest_parameter(table2d(), [0.0, 0.0]),
+        TypeError,
+        esc("`spline` must be a HermiteSpline, got ArcLengthTable"),
+        id="closest-not-a-spline",
+    ),
+    pytest.param(
+        lambda: closest_parameter(line2d(), [[0.0, 0.0, 0.0]]),
+        ValueError,
+        esc("`points` must have shape (..., 2) for this 2D spline, got shape (1, 3)"),
+        id="closest-points-dimension",
+    ),
+    pytest.param(
+        lambda: closest_parameter(line2d(), [0.0, 0.0], windows=0.5),
+        ValueError,
+        esc("`windows` must have shape (..., 2) (low, high), got ()"),
+        id="closest-window-shape",
+    ),
+    pytest.param(
+        lambda: closest_parameter(line2d(), [[0.0, 0.0]] * 3, windows=[[0.0, 1.0]] * 2),
+        ValueError,
+        esc("`windows` of shape (2, 2) must broadcast against points of shape (3,)"),
+        id="closest-window-broadcast",
+    ),
+    pytest.param(
+        lambda: closest_parameter(line2d(), [0.0, 0.0], windows=[1.0, 0.0]),
+        ValueError,
+        esc("`windows` must have low <= high in every row"),
+        id="closest-window-reversed",
+    ),
+    pytest.param(
+        lambda: closest_parameter(loop3d().spline, [0.0, 0.0, 0.0], windows=[0.0, 99.0]),
+        ValueError,
+        r"`windows` must span at most one lap \([0-9]+\) of this closed spline",
+        id="closest-window-beyond-a-lap",
+    ),
+    pytest.param(
+        lambda: table2d().closest_distance([[0.0, 0.0]] * 3, near=[0.0, 1.0]),
+        ValueError,
+        esc("`near` of shape (2,) must broadcast against the points' shape (3,)"),
+        id="arclength-near-shape",
+    ),
+    # -- follower.py -------------------------------------------------------------------------
+    pytest.param(
+        lambda: Follower(table2d()).follow([1.0, 2.0, 3.0]),
+        ValueError,
+        esc("`point` must have shape (2,), got (3,)"),
+        id="follower-point-shape",
+    ),
+    pytest.param(
+        lambda: Follower(table2d(), window=0.0),
+        ValueError,
+        esc("`window` must be positive, got 0.0"),
+        id="follower-window",
+    ),
+    pytest.param(
+        lambda: Follower(line2d()),
+        TypeError,
+        esc("`table` must be an ArcLengthTable, got HermiteSpline"),
+        id="follower-not-a-table",
+    ),
+    pytest.param(
+        lambda: Follower(ArcLengthTable(catmull_rom([[1.0, 1.0], [1.0, 1.0]]))),
+        ValueError,
+        esc("`table` must measure a path of positive length"),
+        id="follower-point-path",
+    ),
+    pytest.param(
+        lambda: Follower(table2d(), profile="keys"),
+        TypeError,
+        esc("`profile` must be a DistanceProfile, got str"),
+        id="follower-profile-type",
+    ),
+    pytest.param(
+        lambda: Follower(table2d(), max_acceleration=1.0, profile=DistanceProfile([0, 1], [0, 1])),
+        ValueError,
+        esc("give `profile` or `speed` and `max_acceleration`, not both"),
+        id="follower-profile-and-acceleration",
+    ),
+    pytest.param(
+        lambda: Follower(table2d(), max_acceleration=-2.0),
+        ValueError,
+        esc("`max_acceleration` must be positive, got -2.0"),
+        id="follower-negative-acceleration",
+    ),
+    pytest.param(
+        lambda: Follower(table2d(), frames=FrameTable(table3d())),
+        ValueError,
+        esc("`frames` apply to 3D paths only"),
+        id="follower-frames-on-2d",
+    ),
+    pytest.param(
+        lambda: Follower(table3d(), frames=FrameTable(loop3d())),
+        ValueError,
+        esc("`frames` must be a FrameTable built on `table`"),
+        id="follower-frames-of-another-table",
+    ),
+    pytest.param(
+        lambda: setattr(Follower(table2d(), profile=DistanceProfile([0, 1], [0, 1])), "speed", 2),
+        ValueError,
+        esc("a follower on a `profile` takes its speed from the profile"),
+        id="follower-speed-with-profile",
+    ),
+    pytest.param(
+        lambda: Follower(table2d()).step(-1.0),
+        ValueError,
+        esc("`dt` must be at least 0, got -1.0"),
+        id="follower-negative-dt",
+    ),
+    pytest.param(
+        lambda: DistanceProfile([0.0, 1.0, 2.0], [0.0, 1.0]),
+        ValueError,
+        esc(
+            "`times` and `distances` must be two equally long sequences of at least 2 keys, "
+            "got 3 times and 2 distances"
+        ),
+        id="follower-profile-key-count",
+    ),
+    pytest.param(
+        lambda: DistanceProfile([0.0, 2.0, 1.0], [0.0, 1.0, 2.0]),
+        ValueError,
+        esc("`times` must increase strictly"),
+        id="follower-profile-times-order",
     ),
     # -- car.py and demo.py: the programs behind python -m hermite car / demo --------------
     pytest.param(

@@ -47,9 +47,12 @@ from scipy.spatial.transform import Rotation
 
 from hermite import (
     ArcLengthTable,
+    DistanceProfile,
+    Follower,
     FrameTable,
     HermiteSpline,
     catmull_rom,
+    closest_parameter,
     hermite_basis,
     hermite_matrix,
     kochanek_bartels,
@@ -117,6 +120,12 @@ def _numeric_leaves(result: object) -> list[np.ndarray]:
         return [np.asarray(result.length), result.segment_lengths]
     if isinstance(result, FrameTable):
         return [np.asarray(result.holonomy)]
+    if isinstance(result, Follower):
+        return [np.asarray([result.distance, result.velocity, result.speed])]
+    if isinstance(result, DistanceProfile):
+        return [result.distances]
+    if result is None:  # an orientation a path of this dimension does not have
+        return []
     if isinstance(result, PPoly):
         return [result.c, result.x]
     if isinstance(result, Rotation):
@@ -610,6 +619,78 @@ def test_fuzz_module_sample_by_distance(spline, data, samples, tolerance, out_of
         tolerance=tolerance,
         out_of_range=out_of_range,
     )
+
+
+# -- closest points and followers ------------------------------------------------------------
+
+window_options = st.sampled_from((None, None, 0.5, 1e-300, 1e300, 0.0, -1.0, NAN, INF, "1", [1.0]))
+
+
+@given(spline=st.one_of(splines(scales=ALL_SCALES[:-3]), junk), data=st.data())
+def test_fuzz_closest_parameter(spline, data):
+    dim = spline.dim if isinstance(spline, HermiteSpline) else 2
+    k = data.draw(st.integers(0, 4), label="k")
+    points = data.draw(hostile(float_array((k, dim))), label="points")
+    windows = data.draw(
+        st.one_of(st.none(), hostile(float_array((k, 2), st.floats(-3, 12)))), label="windows"
+    )
+    u = check_call(closest_parameter, spline, points, windows)
+    if u is not None:
+        assert u.shape == np.shape(np.asarray(points))[:-1]
+        assert np.all((u >= 0.0) & (u <= spline.n_segments))
+
+
+@given(table=tables(), data=st.data())
+def test_fuzz_closest_distance(table, data):
+    dim = table.spline.dim
+    shape = data.draw(st.sampled_from(((), (3,), (2, 2), (0,))), label="shape")
+    points = data.draw(hostile(float_array((*shape, dim))), label="points")
+    near = data.draw(st.one_of(st.none(), hostile(float_array(shape))), label="near")
+    window = data.draw(window_options, label="window")
+    d = check_call(table.closest_distance, points, near=near, window=window)
+    if d is not None:
+        assert np.all((d >= 0.0) & (d <= table.length))
+    found = check_call(table.closest_point, points, near=near, window=window)
+    if found is not None:
+        assert found.shape[-1] == dim
+
+
+hostile_scalars = st.one_of(hostile_floats, junk, st.sampled_from((1, True, np.float32(2.0))))
+
+
+@settings(max_examples=40)
+@given(table=st.one_of(tables(dims=st.sampled_from((1, 2, 3))), junk), data=st.data())
+def test_fuzz_follower(table, data):
+    options = {
+        name: data.draw(hostile_scalars, label=name)
+        for name in ("speed", "distance", "max_acceleration")
+        if data.draw(st.booleans(), label=f"give {name}")
+    }
+    options["mode"] = data.draw(st.sampled_from(("once", "loop", "ping_pong", "x", None)))
+    follower = check_call(Follower, table, **options)
+    if follower is None:
+        return
+    for _ in range(3):
+        pose = check_call(follower.step, data.draw(hostile_scalars, label="dt"))
+        if pose is not None:
+            assert 0.0 <= follower.distance <= table.length
+    point = data.draw(hostile(float_array((table.spline.dim,))), label="point")
+    check_call(follower.follow, point)
+    assert 0.0 <= follower.distance <= table.length
+
+
+@given(data=st.data())
+def test_fuzz_distance_profile(data):
+    k = data.draw(st.integers(0, 5), label="k")
+    times = data.draw(hostile(float_array((k,), st.floats(-5, 5))), label="times")
+    distances = data.draw(hostile(float_array((k,))), label="distances")
+    easing = data.draw(st.sampled_from(("smooth", "smoothstep", "linear", "cubic", None, 3)))
+    profile = check_call(DistanceProfile, times, distances, easing=easing)
+    if profile is None:
+        return
+    time = data.draw(hostile(float_array((3,))), label="time")
+    check_call(profile, time)
+    check_call(profile.speed, time)
 
 
 # -- layer 4: frames -------------------------------------------------------------------------

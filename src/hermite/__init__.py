@@ -4,15 +4,23 @@ Layers, each importing only the ones before it:
 
 1. :mod:`hermite.basis`: the Hermite basis functions and their matrix form.
 2. :mod:`hermite.spline`: :class:`HermiteSpline`, piecewise cubics in any dimension.
-3. :mod:`hermite.tangents`: Catmull-Rom and Kochanek-Bartels tangent generation.
+3. :mod:`hermite.tangents`: Catmull-Rom and Kochanek-Bartels tangent generation;
+   :mod:`hermite.closest`: the parameter of the nearest point of a spline.
 4. :mod:`hermite.arclength`: :class:`ArcLengthTable` and :func:`sample_by_distance`.
 5. :mod:`hermite.quaternion` and :mod:`hermite.frames`: scalar-first quaternions and
    orientation frames along 3D paths (:class:`FrameTable`).
+6. :mod:`hermite.follower`: :class:`Follower` and :class:`DistanceProfile`, objects moving
+   along paths frame by frame.
+
+The programs behind ``python -m hermite`` (:mod:`hermite.demo`, :mod:`hermite.car`) sit on top
+and need matplotlib.
 """
 
 from hermite import quaternion
 from hermite.arclength import ArcLengthTable, sample_by_distance
 from hermite.basis import HERMITE_MATRIX, hermite_basis, hermite_matrix
+from hermite.closest import closest_parameter
+from hermite.follower import DistanceProfile, Follower
 from hermite.frames import FrameTable
 from hermite.spline import HermiteSpline
 from hermite.tangents import catmull_rom, kochanek_bartels
@@ -20,9 +28,12 @@ from hermite.tangents import catmull_rom, kochanek_bartels
 __all__ = [
     "HERMITE_MATRIX",
     "ArcLengthTable",
+    "DistanceProfile",
+    "Follower",
     "FrameTable",
     "HermiteSpline",
     "catmull_rom",
+    "closest_parameter",
     "hermite_basis",
     "hermite_matrix",
     "kochanek_bartels",

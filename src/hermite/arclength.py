@@ -439,20 +439,30 @@ class ArcLengthTable:
                 raise ValueError("`window` needs `near`: the distance to search around")
             return closest_parameter(self._spline, points)
         start = as_float_array(near, "near")
+        queries = as_float_array(points, "points")
+        lead = queries.shape[:-1]
+        try:
+            fits = np.broadcast_shapes(start.shape, lead) == lead
+        except ValueError:
+            fits = False
+        if not fits:
+            raise ValueError(
+                f"`near` of shape {start.shape} must broadcast against the points' shape {lead}"
+            )
         reach = 0.1 * self._length if window is None else as_real(window, "window")
         if not reach > 0.0:
             raise ValueError(f"`window` must be positive, got {reach!r}")
         length, n_segments = self._length, self._spline.n_segments
         if self._closed:
             if 2.0 * reach >= length:
-                return closest_parameter(self._spline, points)
+                return closest_parameter(self._spline, queries)
             low = self.param_at(np.mod(start - reach, length))
             high = self.param_at(np.mod(start + reach, length))
             high = np.where(high < low, high + n_segments, high)  # the window wraps the seam
         else:
             low = self.param_at(np.clip(start - reach, 0.0, length))
             high = self.param_at(np.clip(start + reach, 0.0, length))
-        return closest_parameter(self._spline, points, np.stack([low, high], axis=-1))
+        return closest_parameter(self._spline, queries, np.stack([low, high], axis=-1))
 
     def sample_by_distance(
         self, d: npt.ArrayLike, nu: int = 0, out_of_range: OutOfRange | None = None

@@ -9,6 +9,7 @@ it, keeps a batch on a long curve from solving every segment.
 
 from __future__ import annotations
 
+import math
 from typing import cast
 
 import numpy as np
@@ -112,7 +113,8 @@ def closest_parameter(
     extent = max(float(np.abs(coefficients).max()), float(np.abs(flat).max(initial=0.0)))
     factor = 1.0
     if extent > _SAFE_SCALE or 0.0 < extent < 1.0 / _SAFE_SCALE:
-        factor = float(2.0 ** -np.round(np.log2(extent)))
+        # a power of two near 1 / extent; capped so a subnormal extent cannot overflow it
+        factor = math.ldexp(1.0, min(max(-math.frexp(extent)[1], -1000), 1000))
         coefficients, flat = coefficients * factor, flat * factor
     out = np.empty(flat.shape[0])
     if windows is None:

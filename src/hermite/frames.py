@@ -327,6 +327,16 @@ class FrameTable:
         """The frame mode."""
         return self._mode
 
+    @property
+    def table(self) -> ArcLengthTable:
+        """The arc-length table these frames follow."""
+        return self._table
+
+    @property
+    def body_axes(self) -> FloatArray:
+        """The body's forward, up and side axes as the columns of a read-only (3, 3) array."""
+        return self._body
+
     def frames_by_distance(self, d: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Tangent, normal and binormal at distances ``d``.
 

@@ -1,0 +1,266 @@
+"""Followers: exact distance per step, the end modes, acceleration, timed profiles, follow()."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from hermite import ArcLengthTable, FrameTable, catmull_rom, quaternion
+from hermite.follower import DistanceProfile, Follower
+
+UNEVEN = [[0.0, 0.0], [0.3, 0.1], [4.0, 0.5], [4.5, 3.0], [4.6, 3.1], [9.0, 6.0]]
+
+
+def true_distance(spline, u):
+    """s(u) by quadrature of |P'|, segment by segment."""
+
+    def speed(x):
+        return float(np.linalg.norm(spline(x, nu=1)))
+
+    whole = min(int(np.floor(u)), spline.n_segments - 1)
+    total = sum(quad(speed, i, i + 1, epsabs=1e-13, epsrel=1e-13)[0] for i in range(whole))
+    return total + quad(speed, whole, u, epsabs=1e-13, epsrel=1e-13)[0]
+
+
+def test_distance_per_step_is_speed_times_dt_on_an_uneven_curve():
+    table = ArcLengthTable(catmull_rom(UNEVEN, alpha=0.0), tolerance=1e-12)
+    follower = Follower(table, speed=3.0, mode="once")
+    dt = 1.0 / 60.0
+    previous = true_distance(table.spline, float(table.param_at(follower.distance)))
+    steps = []
+    for _ in range(120):
+        follower.step(dt)
+        now = true_distance(table.spline, float(table.param_at(follower.distance)))
+        steps.append(now - previous)
+        previous = now
+    np.testing.assert_allclose(steps, 3.0 * dt, rtol=0, atol=2e-12 * table.length)
+    # while uniform steps of the parameter cover very unequal distances on this curve
+    u = np.linspace(0, table.spline.n_segments, 121)
+    chords = np.linalg.norm(np.diff(table.spline(u), axis=0), axis=1)
+    assert chords.max() > 5 * chords.min()
+
+
+def test_once_stops_at_the_end():
+    table = ArcLengthTable(catmull_rom(UNEVEN))
+    follower = Follower(table, speed=4.0, mode="once")
+    while not follower.finished:
+        position, _ = follower.step(0.25)
+    assert follower.distance == table.length
+    assert follower.velocity == 0.0
+    np.testing.assert_allclose(position, UNEVEN[-1], atol=1e-12)
+    assert follower.step(1.0).position.tolist() == position.tolist()
+    follower.speed = -4.0  # a new speed sets it going again, backwards
+    follower.step(0.5)
+    assert follower.distance == pytest.approx(table.length - 2.0, abs=1e-12)
+
+
+def test_loop_wraps_exactly():
+    table = ArcLengthTable(catmull_rom(UNEVEN))
+    length = table.length
+    follower = Follower(table, speed=5.0, distance=length - 1.0)
+    follower.step(0.5)  # 2.5 along: 1 to the end, 1.5 from the start
+    assert follower.distance == pytest.approx(1.5, abs=1e-12)
+    np.testing.assert_allclose(follower.pose().position, table.sample_by_distance(1.5))
+
+
+def test_loop_on_a_closed_path_is_seamless():
+    angles = np.linspace(0, 2 * np.pi, 7, endpoint=False)
+    table = ArcLengthTable(
+        catmull_rom(np.column_stack([np.cos(angles), np.sin(angles)]), closed=True)
+    )
+    follower = Follower(table, speed=2.0, distance=table.length - 0.05)
+    positions = np.array([follower.step(0.01).position for _ in range(10)])
+    gaps = np.linalg.norm(np.diff(positions, axis=0), axis=1)
+    np.testing.assert_allclose(gaps, 0.02, rtol=1e-3)  # chords of 0.02 arcs on a unit-ish loop
+
+
+def test_ping_pong_turns_back_at_both_ends_and_faces_the_way_it_goes():
+    path = catmull_rom([[0.0, 0.0, 0.0], [3.0, 1.0, 0.0], [5.0, 4.0, 1.0]])
+    table = ArcLengthTable(path)
+    length = table.length
+    follower = Follower(table, speed=2.0, distance=length - 0.5, mode="ping_pong")
+    follower.step(1.0)  # 0.5 to the end, then 1.5 back
+    assert follower.distance == pytest.approx(length - 1.5, abs=1e-12)
+    assert follower.velocity == -2.0
+    _, orientation = follower.pose()
+    forward = quaternion.rotate(orientation, [1.0, 0.0, 0.0])
+    np.testing.assert_allclose(
+        forward, -table.sample_by_distance(follower.distance, nu=1), atol=1e-9
+    )
+    up = quaternion.rotate(orientation, [0.0, 0.0, 1.0])
+    frame_up = quaternion.rotate(table.orientation_by_distance(follower.distance), [0, 0, 1.0])
+    np.testing.assert_allclose(up, frame_up, atol=1e-12)  # turned about the up axis
+    # and back at the start it turns forward again
+    follower.step((length - 1.5) / 2.0 + 0.25)
+    assert follower.distance == pytest.approx(0.5, abs=1e-9)
+    assert follower.velocity == 2.0
+    forward = quaternion.rotate(follower.pose().orientation, [1.0, 0.0, 0.0])
+    np.testing.assert_allclose(forward, table.sample_by_distance(0.5, nu=1), atol=1e-9)
+
+
+def test_ping_pong_over_many_lengths_in_one_step():
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [10.0, 0.0]]))
+    follower = Follower(table, speed=1.0, distance=2.0, mode="ping_pong")
+    follower.step(35.0)  # 37: 10 out, 10 back, 10 out, then 7 back -> at 3 going back
+    assert follower.distance == pytest.approx(3.0, abs=1e-9)
+    assert follower.velocity == -1.0
+
+
+@pytest.mark.parametrize("dt", [0.5, 0.1, 0.037])
+def test_acceleration_limit_integrates_exactly(dt):
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [100.0, 0.0]]))
+    follower = Follower(table, speed=6.0, max_acceleration=2.0, mode="once")
+    assert follower.velocity == 0.0
+    elapsed = 0.0
+    for _ in range(round(5.0 / dt)):
+        follower.step(dt)
+        elapsed += dt
+        ramp = min(elapsed, 3.0)  # 3 s to reach 6 at 2 per second squared
+        expected = 0.5 * 2.0 * ramp**2 + 6.0 * (elapsed - ramp)
+        assert follower.distance == pytest.approx(expected, abs=1e-9)
+        assert follower.velocity <= 6.0
+    # slowing down to a stop under the same limit
+    follower.speed = 0.0
+    before = follower.distance
+    follower.step(4.0)
+    assert follower.velocity == 0.0
+    assert follower.distance == pytest.approx(before + 9.0, abs=1e-9)  # 6^2 / (2 * 2)
+
+
+def test_two_dimensional_yaw_faces_the_tangent():
+    table = ArcLengthTable(catmull_rom(UNEVEN))
+    follower = Follower(table, speed=1.0)
+    for _ in range(20):
+        _, orientation = follower.step(0.3)
+        forward = quaternion.rotate(orientation, [1.0, 0.0, 0.0])
+        tangent = table.sample_by_distance(follower.distance, nu=1)
+        np.testing.assert_allclose(forward[:2], tangent, atol=1e-12)
+        assert forward[2] == 0.0
+
+
+def test_three_dimensional_orientation_is_the_frames():
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [3.0, 1.0, 0.0], [5.0, 4.0, 1.0]]))
+    frames = FrameTable(table, mode="up_vector")
+    follower = Follower(table, speed=1.5, frames=frames)
+    _, orientation = follower.step(1.0)
+    np.testing.assert_array_equal(orientation, frames.orientation_by_distance(1.5))
+    assert Follower(table).pose().orientation is not None
+    assert Follower(ArcLengthTable(catmull_rom([[0.0], [1.0]]))).pose().orientation is None
+
+
+def test_follow_keeps_to_its_branch_through_a_self_crossing():
+    s = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    eight = ArcLengthTable(
+        catmull_rom(np.column_stack([np.sin(s), np.sin(s) * np.cos(s)]), closed=True)
+    )
+    follower = Follower(eight, window=0.3)
+    walk = np.linspace(0.0, eight.length, 300, endpoint=False)
+    along = eight.sample_by_distance(walk)
+    tangent = eight.sample_by_distance(walk, nu=1)
+    sideways = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+    targets = along + 0.05 * sideways  # a character walking just beside the rail
+    jumped = 0
+    for target, expected in zip(targets, walk, strict=True):
+        follower.follow(target)
+        gap = (follower.distance - expected + eight.length / 2) % eight.length - eight.length / 2
+        assert abs(gap) < 0.02
+        globally = float(eight.closest_distance(target))
+        other = (globally - expected + eight.length / 2) % eight.length - eight.length / 2
+        jumped += abs(other) > 0.5
+    assert jumped > 0  # the unwarmed search does jump to the other branch near the crossing
+
+
+def test_follow_catches_up_with_a_point_that_runs_ahead():
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [5.0, 0.0], [10.0, 0.0]]))
+    follower = Follower(table, window=1.0)
+    reached = []
+    for _ in range(12):
+        follower.follow([9.0, 0.5])
+        reached.append(follower.distance)
+    # a window's length per call, then there
+    np.testing.assert_allclose(reached[:8], np.arange(1.0, 9.0), atol=1e-9)
+    np.testing.assert_allclose(reached[8:], 9.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("easing", ["smooth", "smoothstep", "linear"])
+def test_profile_arrives_at_every_key_at_its_time(easing):
+    times = [0.0, 1.0, 2.5, 4.0]
+    distances = [0.0, 3.0, 4.0, 9.0]
+    profile = DistanceProfile(times, distances, easing=easing)
+    np.testing.assert_allclose(profile(times), distances, atol=1e-12)
+    t = np.linspace(0.0, 4.0, 801)
+    d = profile(t)
+    assert np.all(np.diff(d) >= -1e-12)  # increasing keys: never moves backwards
+    assert np.all(d <= 9.0 + 1e-12)
+    # the speed is the derivative of the distance (away from keys, where "linear" has a kink)
+    away = np.min(np.abs(t[:, None] - np.array(times)), axis=1) > 0.011
+    np.testing.assert_allclose(profile.speed(t[away]), np.gradient(d, t)[away], atol=0.05)
+    if easing != "linear":
+        assert profile.speed(0.0) == 0.0
+        assert profile.speed(4.0) == pytest.approx(0.0, abs=1e-12)
+    if easing == "smoothstep":
+        np.testing.assert_allclose(profile.speed(times), 0.0, atol=1e-12)
+    if easing == "smooth":
+        assert profile.speed(1.0) > 0.5  # passes the middle keys without stopping
+
+
+def test_follower_on_a_profile_reaches_places_at_times():
+    table = ArcLengthTable(catmull_rom(UNEVEN))
+    keys = [0.0, 0.4 * table.length, table.length]
+    profile = DistanceProfile([0.0, 2.0, 5.0], keys)
+    follower = Follower(table, profile=profile, mode="once")
+    for _ in range(20):
+        follower.step(0.1)
+    assert follower.distance == pytest.approx(keys[1], abs=1e-12)
+    for _ in range(40):
+        follower.step(0.1)
+    assert follower.finished
+    assert follower.distance == pytest.approx(table.length, abs=1e-12)
+
+
+def test_profile_loop_and_ping_pong_modes():
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [10.0, 0.0]]))
+    profile = DistanceProfile([0.0, 4.0], [0.0, 8.0], easing="linear")
+    looped = Follower(table, profile=profile, mode="loop")
+    looped.step(5.0)  # one second into the second run
+    assert looped.distance == pytest.approx(2.0)
+    bounced = Follower(table, profile=profile, mode="ping_pong")
+    bounced.step(5.0)  # the profile played backwards for one second
+    assert bounced.distance == pytest.approx(6.0)
+    assert bounced.velocity == pytest.approx(-2.0)
+
+
+def test_bad_arguments_are_refused_by_name():
+    table = ArcLengthTable(catmull_rom(UNEVEN))
+    with pytest.raises(TypeError, match="`table` must be an ArcLengthTable"):
+        Follower(table.spline)
+    with pytest.raises(ValueError, match="`mode` must be one of"):
+        Follower(table, mode="bounce")
+    with pytest.raises(ValueError, match="`dt` must be at least 0"):
+        Follower(table).step(-0.1)
+    with pytest.raises(ValueError, match="`dt` must be finite"):
+        Follower(table).step(np.nan)
+    with pytest.raises(ValueError, match="`max_acceleration` must be positive"):
+        Follower(table, max_acceleration=0.0)
+    profile = DistanceProfile([0.0, 1.0], [0.0, 1.0])
+    with pytest.raises(ValueError, match="give `profile` or `speed`"):
+        Follower(table, speed=2.0, profile=profile)
+    with pytest.raises(TypeError, match="`profile` must be a DistanceProfile"):
+        Follower(table, profile=[0.0, 1.0])
+    with pytest.raises(ValueError, match="takes its speed from the profile"):
+        Follower(table, profile=profile).speed = 3.0
+    with pytest.raises(ValueError, match="`frames` apply to 3D paths only"):
+        Follower(table, frames=object())
+    path3 = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [1.0, 1.0, 0.0]]))
+    other = FrameTable(ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [2.0, 1.0, 0.0]])))
+    with pytest.raises(ValueError, match="`frames` must be a FrameTable built on `table`"):
+        Follower(path3, frames=other)
+    with pytest.raises(ValueError, match="`times` must increase strictly"):
+        DistanceProfile([0.0, 0.0], [0.0, 1.0])
+    with pytest.raises(ValueError, match="`times` and `distances` must be two equally long"):
+        DistanceProfile([0.0], [0.0])
+    with pytest.raises(ValueError, match="`easing` must be one of"):
+        DistanceProfile([0.0, 1.0], [0.0, 1.0], easing="bouncy")
+    with pytest.raises(ValueError, match="`distances` must be finite"):
+        DistanceProfile([0.0, 1.0], [0.0, np.inf])
