@@ -27,12 +27,6 @@ def random_spline(seed):
     return catmull_rom(points, alpha=(0.0, 0.5, 1.0)[seed % 3], closed=closed)
 
 
-def certified_absolute(coefficients, tolerance):
-    """The absolute target the public class passes: tolerance times the 16-chord length."""
-    _, rough = reference.chord_nodes(coefficients, 16)
-    return tolerance * float(rough[-1])
-
-
 def speed_bound(coefficients):
     """max |P'| over all segments: |c1| + 2 |c2| + 3 |c3| per coordinate."""
     c = np.abs(coefficients)
@@ -55,9 +49,7 @@ def chord_buffer(spline, samples, buckets):
 
 def certified_buffer(spline, tolerance, buckets):
     c = spline.coefficients
-    u_nodes, s_nodes, inverse, _ = kernels.build_certified(
-        c, tolerance, certified_absolute(c, tolerance), spline.n_segments
-    )
+    u_nodes, s_nodes, inverse, _ = kernels.build_certified(c, tolerance)
     first = segment_first(u_nodes, spline.n_segments)
     return reference.pack(
         c, u_nodes, s_nodes, inverse, first, spline.closed, certified=True, bucket_starts=buckets
@@ -129,9 +121,8 @@ def test_build_certified(seed, tolerance):
     spline = random_spline(seed)
     c = spline.coefficients
     n = spline.n_segments
-    absolute = certified_absolute(c, tolerance)
-    u_fast, s_fast, inv_fast, stats_fast = kernels.build_certified(c, tolerance, absolute, n)
-    u_slow, s_slow, inv_slow, stats_slow = reference.build_certified(c, tolerance, absolute, n)
+    u_fast, s_fast, inv_fast, stats_fast = kernels.build_certified(c, tolerance)
+    u_slow, s_slow, inv_slow, stats_slow = reference.build_certified(c, tolerance)
     # the same accept/split decisions, hence the same intervals
     assert u_fast.shape == u_slow.shape
     assert inv_fast.shape == inv_slow.shape == (u_fast.size - 1, reference.INVERSE_ORDER)
@@ -141,20 +132,22 @@ def test_build_certified(seed, tolerance):
     # Chebyshev coefficients in parameter units, like the nodes.
     half = 0.5 * np.diff(u_slow)[:, None]
     np.testing.assert_allclose(inv_fast * half, inv_slow * half, rtol=0, atol=1e-13 * n)
-    assert stats_fast[2] == stats_slow[2]
+    assert stats_fast.shape == stats_slow.shape == (n, 3)
+    np.testing.assert_array_equal(stats_fast[:, 2], stats_slow[:, 2])
     # The quadrature estimate sums |tail coefficients| of the speed's interpolant over all
     # intervals; computed in different orders, each coefficient carries rounding up to
     # 17 eps ||row||_1 max|P'|, times the interval's length (which sum to n), both sides.
     rows = float(np.abs(reference.CHEB_FROM_VALUES[-2:]).sum())
     rounding = 2 * 2 * 17 * EPS * rows * speed_bound(c) * n
-    assert abs(stats_fast[1] - stats_slow[1]) <= rounding
+    assert abs(stats_fast[:, 1].sum() - stats_slow[:, 1].sum()) <= rounding
     # The worst inversion error is measured with each build's own inverse: its difference is
     # bounded by the coefficient difference plus Clenshaw rounding, in distance units.
     spread = np.abs(inv_fast - inv_slow).sum(axis=1) + 40 * EPS * np.abs(inv_slow).sum(axis=1)
     allowed = float(np.max(half[:, 0] * spread)) * speed_bound(c) + 4 * EPS * s_slow[-1]
-    assert abs(stats_fast[0] - stats_slow[0]) <= allowed
-    # the build met its own target
-    assert stats_fast[0] <= 0.25 * absolute
+    assert np.max(np.abs(stats_fast[:, 0] - stats_slow[:, 0])) <= allowed
+    # the build met its own target on every segment: a quarter of tolerance * rough length
+    budgets = tolerance * reference.rough_lengths(c)
+    assert np.all(stats_fast[:, 0] <= 0.25 * budgets)
     assert np.all(np.diff(u_fast) > 0.0)
     assert np.all(np.diff(s_fast) >= 0.0)
 
@@ -187,7 +180,7 @@ def test_bucket_starts(seed):
 def test_pack_unpack_round_trip():
     spline = random_spline(5)
     c = spline.coefficients
-    u_nodes, s_nodes, inverse, _ = kernels.build_certified(c, 1e-8, 1e-8, spline.n_segments)
+    u_nodes, s_nodes, inverse, _ = kernels.build_certified(c, 1e-8)
     first = segment_first(u_nodes, spline.n_segments)
     buffer = reference.pack(c, u_nodes, s_nodes, inverse, first, spline.closed, certified=True)
     views = reference.unpack(buffer)
@@ -352,3 +345,24 @@ def test_clamped_ends_match_reference_on_open_curve():
         np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-12 * spline.n_segments, err_msg=name)
         np.testing.assert_allclose(fast[:2], fast[5], atol=0)  # below 0: as at 0
         np.testing.assert_allclose(fast[2:5], fast[6], atol=0)  # beyond L: as at L
+
+
+def test_rough_lengths_match_the_kernels_budgets():
+    spline = random_spline(3)
+    c = spline.coefficients
+    rough = reference.rough_lengths(c)
+    _, chords = reference.chord_nodes(c, reference.ROUGH_CHORDS)
+    per_segment = np.diff(chords[:: reference.ROUGH_CHORDS])
+    np.testing.assert_allclose(rough, per_segment, rtol=1e-13)
+
+
+def test_segments_are_built_independently():
+    """A segment's intervals depend on that segment only: chunks give the same table."""
+    spline = random_spline(4)
+    c = spline.coefficients
+    whole = kernels.build_certified(c, 1e-10)
+    first = kernels.build_certified(np.ascontiguousarray(c[:3]), 1e-10)
+    rest = kernels.build_certified(np.ascontiguousarray(c[3:]), 1e-10)
+    np.testing.assert_array_equal(whole[2], np.concatenate([first[2], rest[2]]))
+    np.testing.assert_array_equal(whole[3], np.concatenate([first[3], rest[3]]))
+    np.testing.assert_array_equal(whole[0], np.concatenate([first[0], rest[0][1:] + 3]))

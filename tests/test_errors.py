@@ -40,6 +40,7 @@ from hermite import quaternion as quat
 from hermite.basis import derivative_coefficients  # public in hermite.basis, not re-exported
 from hermite.car import CarRide
 from hermite.demo import Explainer
+from hermite.edit import EditablePath
 
 SOURCE = Path(hermite.__file__).resolve().parent
 
@@ -1033,6 +1034,43 @@ CASES = [
         ValueError,
         esc("`times` must increase strictly"),
         id="follower-profile-times-order",
+    ),
+    # -- edit.py -------------------------------------------------------------------------------
+    pytest.param(
+        lambda: EditablePath([[0.0, 0.0], [1.0, 0.0]]).move(True, [0.0, 0.0]),
+        TypeError,
+        esc("`index` must be an integer, got True"),
+        id="edit-boolean-index",
+    ),
+    pytest.param(
+        lambda: EditablePath([[0.0, 0.0], [1.0, 0.0]]).insert(-4, [0.0, 0.0]),
+        ValueError,
+        esc("`index` must be in [-3, 3), got -4"),
+        id="edit-index-range",
+    ),
+    pytest.param(
+        lambda: EditablePath([[0.0, 0.0], [1.0, 0.0]]).move(0, [0.0]),
+        ValueError,
+        esc("`point` must have shape (2,), got (1,)"),
+        id="edit-point-shape",
+    ),
+    pytest.param(
+        lambda: EditablePath([[0.0, 0.0], [1.0, 0.0]]).move(0, [1e300, 0.0]),
+        ValueError,
+        esc("`point` makes a curve hermite cannot measure: `spline` is out of range"),
+        id="edit-point-out-of-range",
+    ),
+    pytest.param(
+        lambda: EditablePath([[0.0], [1.0], [2.0]], alpha=0.0).move(0, [-1.7e308]),
+        ValueError,
+        esc("`point` makes a curve hermite cannot measure: `points` and `tension` give"),
+        id="edit-point-overflows-tangents",
+    ),
+    pytest.param(
+        lambda: EditablePath([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], closed=True).remove(1),
+        ValueError,
+        esc("`index`: removing a point would leave too few (2)"),
+        id="edit-remove-too-many",
     ),
     # -- car.py and demo.py: the programs behind python -m hermite car / demo --------------
     pytest.param(

@@ -48,6 +48,7 @@ from scipy.spatial.transform import Rotation
 from hermite import (
     ArcLengthTable,
     DistanceProfile,
+    EditablePath,
     Follower,
     FrameTable,
     HermiteSpline,
@@ -120,6 +121,8 @@ def _numeric_leaves(result: object) -> list[np.ndarray]:
         return [np.asarray(result.length), result.segment_lengths]
     if isinstance(result, FrameTable):
         return [np.asarray(result.holonomy)]
+    if isinstance(result, EditablePath):
+        return [result.points, result.spline.coefficients, np.asarray(result.table.length)]
     if isinstance(result, Follower):
         return [np.asarray([result.distance, result.velocity, result.speed])]
     if isinstance(result, DistanceProfile):
@@ -691,6 +694,25 @@ def test_fuzz_distance_profile(data):
     time = data.draw(hostile(float_array((3,))), label="time")
     check_call(profile, time)
     check_call(profile.speed, time)
+
+
+@settings(max_examples=40)
+@given(
+    points=curve_points(min_points=2, max_points=8, scales=TABLE_SCALES),
+    closed=st.booleans(),
+    data=st.data(),
+)
+def test_fuzz_editable_path(points, closed, data):
+    path = check_call(EditablePath, points, closed=closed, alpha=0.5)
+    if path is None:
+        return
+    index = data.draw(st.one_of(st.integers(-10, 10), junk), label="index")
+    point = data.draw(hostile(float_array((points.shape[1],))), label="point")
+    for edit in (path.move, path.insert):
+        edited = check_call(edit, index, point)
+        if edited is not None:
+            assert edited.table.length >= 0.0
+    check_call(path.remove, index)
 
 
 # -- layer 4: frames -------------------------------------------------------------------------

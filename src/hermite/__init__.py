@@ -10,7 +10,8 @@ Layers, each importing only the ones before it:
 5. :mod:`hermite.quaternion` and :mod:`hermite.frames`: scalar-first quaternions and
    orientation frames along 3D paths (:class:`FrameTable`).
 6. :mod:`hermite.follower`: :class:`Follower` and :class:`DistanceProfile`, objects moving
-   along paths frame by frame.
+   along paths frame by frame; :mod:`hermite.edit`: :class:`EditablePath`, a Catmull-Rom path
+   and its table that edits rebuild only locally.
 
 The programs behind ``python -m hermite`` (:mod:`hermite.demo`, :mod:`hermite.car`) sit on top
 and need matplotlib.
@@ -20,6 +21,7 @@ from hermite import quaternion
 from hermite.arclength import ArcLengthTable, sample_by_distance
 from hermite.basis import HERMITE_MATRIX, hermite_basis, hermite_matrix
 from hermite.closest import closest_parameter
+from hermite.edit import EditablePath
 from hermite.follower import DistanceProfile, Follower
 from hermite.frames import FrameTable
 from hermite.spline import HermiteSpline
@@ -29,6 +31,7 @@ __all__ = [
     "HERMITE_MATRIX",
     "ArcLengthTable",
     "DistanceProfile",
+    "EditablePath",
     "Follower",
     "FrameTable",
     "HermiteSpline",

@@ -32,6 +32,7 @@ from hermite._arclength_reference import (
     MAX_DEPTH,
 )
 from hermite._arclength_reference import INVERSE_ORDER as _INVERSE_ORDER
+from hermite._arclength_reference import ROUGH_CHORDS as _ROUGH_CHORDS
 from hermite._jit import kernel, readonly_array
 from hermite._spline_kernels import locate_segment
 from hermite._validation import FloatArray
@@ -233,29 +234,46 @@ def _invert_nodes(
     out[0], out[n - 1] = -1.0, 1.0
 
 
+@kernel(nogil=True, inline="always")
+def _rough_length(coefficients: FloatArray, segment: int) -> float:
+    """Sum of 16 equal-parameter chords of one segment: a lower bound of its length."""
+    total = 0.0
+    for k in range(1, _ROUGH_CHORDS + 1):
+        t0, t1 = (k - 1) / _ROUGH_CHORDS, k / _ROUGH_CHORDS
+        squared = 0.0
+        for j in range(coefficients.shape[2]):
+            c = coefficients[segment, :, j]
+            gap = ((c[3] * t1 + c[2]) * t1 + c[1]) * t1 - ((c[3] * t0 + c[2]) * t0 + c[1]) * t0
+            squared += gap * gap
+        total += math.sqrt(squared)
+    return total
+
+
 @kernel(
-    nb.types.Tuple((nb.float64[::1], nb.float64[::1], nb.float64[:, ::1], nb.float64[::1]))(
-        readonly_array(3), nb.float64, nb.float64, nb.int64
+    nb.types.Tuple((nb.float64[::1], nb.float64[::1], nb.float64[:, ::1], nb.float64[:, ::1]))(
+        readonly_array(3), nb.float64
     ),
     nogil=True,
 )
 def build_certified(
-    coefficients: FloatArray, tolerance: float, absolute: float, total_segments: int
+    coefficients: FloatArray, tolerance: float
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Adaptive arc-length table with a spectral inverse ``u(s)`` on every interval.
 
-    Each segment is bisected until, on every interval, (a) the tail of the degree-16 Chebyshev
-    interpolant of the speed ``|P'|`` bounds the length's quadrature error by ``tolerance / 4``
-    of the interval's length (or by its share of ``absolute / 4``, whichever is larger; the
-    share is ``(b - a) / total_segments``, so a curve built in chunks keeps one budget), and
-    (b) the degree-16 Chebyshev interpolant of ``u`` in the normalised distance misses the
-    distance by at most ``absolute / 4`` at each of the 15 interior quadrature nodes and the 16
-    points halfway between nodes.
+    Each segment gets an error budget of ``tolerance`` times its rough length (16 chords, a
+    lower bound of its length), and is bisected until, on every interval, (a) the tail of the
+    degree-16 Chebyshev interpolant of the speed ``|P'|`` bounds the length's quadrature error
+    by ``tolerance / 4`` of the interval's length (or by the interval's share of a quarter of
+    the budget, whichever is larger), and (b) the degree-16 Chebyshev interpolant of ``u`` in
+    the normalised distance misses the distance by at most a quarter of the budget at each of
+    the 15 interior quadrature nodes and the 16 points halfway between nodes. A segment's
+    intervals so depend on that segment alone: tables built in chunks, or edited a few
+    segments at a time, equal the table built in one go.
 
     Returns ``u_nodes``, ``s_nodes``, ``inverse`` (m, 17: Chebyshev coefficients of the
     interval's normalised parameter as a function of its normalised distance, both on
-    [-1, 1]) and ``stats = [max inversion error, summed quadrature error estimate, intervals
-    left at the depth limit]``.
+    [-1, 1]) and per-segment ``stats`` (n_segments, 3): the largest inversion error, the summed
+    quadrature error estimates and the number of intervals left at the depth limit.
     """
     n_segments = coefficients.shape[0]
     n = CC_NODES.shape[0]
@@ -267,9 +285,7 @@ def build_certified(
     s_nodes[0] = 0.0
     m = 0
     total = 0.0
-    worst_inverse = 0.0
-    quadrature_error = 0.0
-    at_max_depth = 0.0
+    stats = np.zeros((n_segments, 3))
     speeds = np.empty(n)
     node_s = np.empty(n)
     integral = np.empty(n + 1)
@@ -284,6 +300,7 @@ def build_certified(
     stack_b = np.empty(MAX_DEPTH + 2)
     stack_depth = np.empty(MAX_DEPTH + 2, dtype=np.int64)
     for i in range(n_segments):
+        budget = tolerance * _rough_length(coefficients, i)
         top = 0
         stack_a[0], stack_b[0], stack_depth[0] = 0.0, 1.0, 0
         while top >= 0:
@@ -304,8 +321,8 @@ def build_certified(
             fine *= half
             estimate = 2.0 * half * tail
             can_split = depth < MAX_DEPTH
-            # relative to the interval's length, with a floor that sums to absolute / 4
-            allowed = 0.25 * max(tolerance * fine, absolute * (b - a) / total_segments)
+            # relative to the interval's length, with a floor that sums to budget / 4
+            allowed = 0.25 * max(tolerance * fine, budget * (b - a))
             if can_split and estimate > allowed:
                 top = _push_halves(stack_a, stack_b, stack_depth, top, a, b, depth)
                 continue
@@ -350,11 +367,11 @@ def build_certified(
                     error = max(error, abs(x - midpoints[k]) * half * mid_speeds[k])
                 if not math.isfinite(error):
                     error = math.inf
-            if can_split and error > 0.25 * absolute:
+            if can_split and error > 0.25 * budget:
                 top = _push_halves(stack_a, stack_b, stack_depth, top, a, b, depth)
                 continue
             if not can_split:
-                at_max_depth += 1.0
+                stats[i, 2] += 1.0
             if m == capacity:
                 capacity *= 2
                 u_nodes = _grow(u_nodes, capacity + 1)
@@ -362,12 +379,11 @@ def build_certified(
                 inverse = _grow_rows(inverse, capacity)
             inverse[m] = trial
             total += fine
-            worst_inverse = max(worst_inverse, error)
-            quadrature_error += estimate
+            stats[i, 0] = max(stats[i, 0], error)
+            stats[i, 1] += estimate
             m += 1
             u_nodes[m] = i + b
             s_nodes[m] = total
-    stats = np.array([worst_inverse, quadrature_error, at_max_depth])
     return u_nodes[: m + 1], s_nodes[: m + 1], inverse[:m], stats
 
 

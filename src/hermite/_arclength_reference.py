@@ -27,12 +27,15 @@ __all__ = [
     "INTEGRAL_FROM_VALUES",
     "INVERSE_ORDER",
     "MAX_DEPTH",
+    "ROUGH_CHORDS",
+    "allocate",
     "bucket_starts",
     "build_certified",
     "chord_nodes",
     "distance_at",
     "pack",
     "param_at",
+    "rough_lengths",
     "sample",
     "sample_one",
     "unpack",
@@ -71,6 +74,7 @@ def _chebyshev_tables() -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 CC_NODES, CC_CUMULATIVE, CHEB_FROM_VALUES, INTEGRAL_FROM_VALUES = _chebyshev_tables()
 GL_NODES, GL_WEIGHTS = legendre.leggauss(10)
 INVERSE_ORDER = _DEGREE + 1  # Chebyshev coefficients of a certified interval's inverse
+ROUGH_CHORDS = 16  # chords per segment for the rough length behind its error budget
 MAX_DEPTH = 52  # intervals down to 2**-52 of a segment: below that t has no more digits
 
 # Header of the packed buffer: counts and scalars, then the offsets of the sections.
@@ -121,24 +125,34 @@ def pack(
     """
     n_segments, _, dim = coefficients.shape
     m, order = inverse.shape
-    length = float(s_nodes[-1])
-    n_buckets = m
-    scale = n_buckets / length if length > 0.0 else 0.0
-    sizes = [coefficients.size, m + 1, m + 1, inverse.size, n_buckets + 1, n_segments + 1]
-    offsets = HEADER + np.concatenate([[0], np.cumsum(sizes)])
-    buffer = np.empty(int(offsets[-1]))  # filled in place: large tables make copies costly
-    buffer[:HEADER] = 0.0
-    buffer[:9] = [n_segments, dim, m, order, n_buckets, scale, length, closed, certified]
-    buffer[9:15] = offsets[:-1]
-    views = [buffer[lo:hi] for lo, hi in itertools.pairwise(offsets)]
+    buffer, views = allocate(n_segments, dim, m, order, float(s_nodes[-1]), closed, certified)
     for view, section in zip(
         views, [coefficients, u_nodes, s_nodes, inverse, None, segment_first], strict=True
     ):
         if section is not None:
             view[:] = section.ravel()
     assert callable(bucket_starts)
-    bucket_starts(s_nodes, scale, views[4])
+    bucket_starts(s_nodes, float(buffer[5]), views[4])
     return buffer
+
+
+def allocate(
+    n_segments: int, dim: int, m: int, order: int, length: float, closed: bool, certified: bool
+) -> tuple[FloatArray, list[FloatArray]]:
+    """An unfilled table buffer with its header written, and flat views of its six sections.
+
+    The sections are those of :func:`pack`, which fills them; filling them in place spares a
+    copy of a large table. The bucket scale in the header is ``m / length``.
+    """
+    n_buckets = m
+    scale = n_buckets / length if length > 0.0 else 0.0
+    sizes = [n_segments * 4 * dim, m + 1, m + 1, m * order, n_buckets + 1, n_segments + 1]
+    offsets = HEADER + np.concatenate([[0], np.cumsum(sizes)])
+    buffer = np.empty(int(offsets[-1]))
+    buffer[:HEADER] = 0.0
+    buffer[:9] = [n_segments, dim, m, order, n_buckets, scale, length, closed, certified]
+    buffer[9:15] = offsets[:-1]
+    return buffer, [buffer[lo:hi] for lo, hi in itertools.pairwise(offsets)]
 
 
 def unpack(
@@ -214,13 +228,27 @@ def _invert(
     return solution
 
 
+def rough_lengths(coefficients: FloatArray) -> FloatArray:
+    """Per segment, the sum of ROUGH_CHORDS equal-parameter chords (a lower bound of its length).
+
+    The chords skip the constant term, which cancels, as the kernel's do.
+    """
+    t = np.arange(ROUGH_CHORDS + 1) / ROUGH_CHORDS
+    c = coefficients[:, :, np.newaxis, :]
+    moved = ((c[:, 3] * t[:, None] + c[:, 2]) * t[:, None] + c[:, 1]) * t[:, None]
+    chords = np.sqrt(np.sum(np.diff(moved, axis=1) ** 2, axis=2))
+    return np.asarray(np.sum(chords, axis=1))
+
+
 def build_certified(
-    coefficients: FloatArray, tolerance: float, absolute: float, total_segments: int
+    coefficients: FloatArray, tolerance: float
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Adaptive arc-length table; the same algorithm and outputs as the kernel."""
     u_nodes, s_nodes, inverse = [0.0], [0.0], []
-    worst, quadrature_error, at_max_depth = 0.0, 0.0, 0.0
+    stats = np.zeros((coefficients.shape[0], 3))
+    budgets = tolerance * rough_lengths(coefficients)
     for i in range(coefficients.shape[0]):
+        budget = budgets[i]
         pending = [(0.0, 1.0, 0)]
         while pending:
             a, b, depth = pending.pop()
@@ -237,7 +265,7 @@ def build_certified(
             node_s = half * (CC_CUMULATIVE @ speeds)
             fine = node_s[-1]
             can_split = depth < MAX_DEPTH
-            allowed = 0.25 * max(tolerance * fine, absolute * (b - a) / total_segments)
+            allowed = 0.25 * max(tolerance * fine, budget * (b - a))
             halves = [(0.5 * (a + b), b, depth + 1), (a, 0.5 * (a + b), depth + 1)]
             if can_split and estimate > allowed:
                 pending += halves
@@ -256,16 +284,15 @@ def build_certified(
                 error = max(error, float(np.max(np.abs(x - middle) * half * speed(middle))))
                 if not np.isfinite(error):
                     error = np.inf
-            if can_split and error > 0.25 * absolute:
+            if can_split and error > 0.25 * budget:
                 pending += halves
                 continue
-            at_max_depth += 0.0 if can_split else 1.0
+            stats[i, 2] += 0.0 if can_split else 1.0
             inverse.append(chosen)
-            worst = max(worst, error)
-            quadrature_error += estimate
+            stats[i, 0] = max(stats[i, 0], error)
+            stats[i, 1] += estimate
             u_nodes.append(i + b)
             s_nodes.append(s_nodes[-1] + fine)
-    stats = np.array([worst, quadrature_error, at_max_depth])
     return np.array(u_nodes), np.array(s_nodes), np.array(inverse), stats
 
 

@@ -40,7 +40,7 @@ import numpy.typing as npt
 
 from hermite import _arclength_kernels as _kernels
 from hermite import _threads
-from hermite._arclength_reference import pack, unpack
+from hermite._arclength_reference import allocate, unpack
 from hermite._validation import (
     FloatArray,
     as_float_array,
@@ -114,9 +114,9 @@ class ArcLengthTable:
         "_length",
         "_max_error",
         "_memo",
-        "_quadrature_error",
         "_samples",
         "_segment_lengths",
+        "_segment_stats",
         "_spline",
         "_tolerance",
     )
@@ -142,63 +142,114 @@ class ArcLengthTable:
                 f"not both: got {samples_per_segment!r} and {tolerance!r}"
             )
         coefficients = spline.coefficients
-        n_segments = spline.n_segments
-        # squared speeds must neither overflow nor underflow float64
-        rate = float(np.abs(coefficients[:, 1:]).max())
-        if rate != 0.0 and not 1e-150 <= rate <= 1e150:
-            raise ValueError(
-                "`spline` is out of range for float64 arc lengths: its derivative "
-                f"coefficients reach {rate:.3g}, outside [1e-150, 1e150]; rescale the curve"
-            )
+        _check_rates(coefficients)
         self._max_error: float | None = None
         if samples_per_segment is not None:
-            samples = _check_samples(samples_per_segment)
-            u_nodes, s_nodes = _kernels.chord_nodes(coefficients, samples)
-            inverse = np.zeros((u_nodes.size - 1, 0))  # no coefficients: linear interpolation
-            segment_first = np.arange(n_segments + 1, dtype=np.float64) * samples
-            self._samples: int | None = samples
+            self._samples: int | None = _check_samples(samples_per_segment)
             self._tolerance: float | None = None
-            self._quadrature_error = 0.0
         else:
-            relative = _check_tolerance(DEFAULT_TOLERANCE if tolerance is None else tolerance)
-            # The chord sum never exceeds the true length, so this absolute target is safe.
-            _, rough = _kernels.chord_nodes(coefficients, 16)
-            scale = rough[-1] if rough[-1] > 0.0 else float(np.abs(coefficients).max())
-            u_nodes, s_nodes, inverse, stats = _build_certified(
-                coefficients, relative, relative * scale
-            )
-            segment_first = np.searchsorted(u_nodes[:-1], np.arange(n_segments + 1.0)).astype(
-                np.float64
-            )
             self._samples = None
-            self._tolerance = relative
-            self._quadrature_error = float(stats[1])
-            # twice the worst inversion error seen at the check points (the peaks between them
-            # can be higher), plus the summed quadrature error estimates
-            self._max_error = float(2.0 * stats[0] + stats[1])
-        if not (np.isfinite(s_nodes[-1]) and np.isfinite(self._max_error or 0.0)):
+            self._tolerance = _check_tolerance(
+                DEFAULT_TOLERANCE if tolerance is None else tolerance
+            )
+        u_nodes, s_nodes, inverse, stats = self._build_segments(coefficients)
+        self._store(spline, [u_nodes], [s_nodes], [inverse], stats)
+
+    def _build_segments(
+        self, coefficients: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None]:
+        """Intervals of these segments, from u = 0 and s = 0: nodes, inverse rows and stats.
+
+        Each segment's intervals depend on that segment alone (for a certified table, its
+        error budget is relative to its own rough length), so pieces built apart join up.
+        """
+        if self._samples is not None:
+            u_nodes, s_nodes = _kernels.chord_nodes(coefficients, self._samples)
+            return u_nodes, s_nodes, np.zeros((u_nodes.size - 1, 0)), None
+        assert self._tolerance is not None
+        return _build_certified(coefficients, self._tolerance)
+
+    def _store(
+        self,
+        spline: HermiteSpline,
+        u_parts: list[FloatArray],
+        s_parts: list[FloatArray],
+        inverse_parts: list[FloatArray],
+        stats: FloatArray | None,
+    ) -> None:
+        """Check the intervals of ``spline``'s whole curve and pack them into the buffer.
+
+        The nodes and inverse rows come in consecutive parts (one each for a new table, the
+        pieces around an edit for an edited one), written straight into the buffer: a large
+        table is never copied twice.
+        """
+        coefficients = spline.coefficients
+        n_segments, _, dim = coefficients.shape
+        if stats is not None:
+            self._segment_stats: FloatArray | None = read_only(stats)
+            self._max_error = _max_error(stats)
+        else:
+            self._segment_stats = None
+        length = next(float(part[-1]) for part in reversed(s_parts) if part.size)
+        if not (math.isfinite(length) and math.isfinite(self._max_error or 0.0)):
             raise ValueError(
                 "`spline` is too large for float64 arc lengths (squared speeds overflow; "
                 f"largest coefficient {np.abs(coefficients).max():.3g}): scale the curve down"
             )
-        self._buffer = read_only(
-            pack(
-                coefficients,
-                u_nodes,
-                s_nodes,
-                inverse,
-                segment_first,
-                spline.closed,
-                certified=self._tolerance is not None,
-                bucket_starts=_kernels.bucket_starts,
-            )
+        m = sum(part.shape[0] for part in inverse_parts)
+        order = inverse_parts[0].shape[1]
+        buffer, views = allocate(
+            n_segments, dim, m, order, length, spline.closed, self._tolerance is not None
         )
+        views[0][:] = coefficients.reshape(-1)
+        u_nodes, s_nodes = views[1], views[2]
+        np.concatenate(u_parts, out=u_nodes)
+        np.concatenate(s_parts, out=s_nodes)
+        np.concatenate(inverse_parts, out=views[3].reshape(m, order))
+        _kernels.bucket_starts(s_nodes, float(buffer[5]), views[4])
+        views[5][:] = np.searchsorted(u_nodes[:-1], np.arange(n_segments + 1.0))
+        self._buffer = read_only(buffer)
         # plain Python copies of header values, for the scalar fast path
-        self._length = float(self._buffer[6])
+        self._length = length
         self._closed = spline.closed
         self._dim = spline.dim
-        starts = s_nodes[segment_first.astype(np.intp)]
+        starts = s_nodes[views[5].astype(np.intp)]
         self._segment_lengths = read_only(np.diff(starts))
+
+    def _with_segments(self, spline: HermiteSpline, first: int, stop: int) -> ArcLengthTable:
+        """The table of ``spline``, which differs from this table's in segments ``[first, stop)``.
+
+        ``spline`` has this one's segments before ``first`` and, shifted, after ``stop``; only
+        the segments in between are measured, the rest of the table is reused. The result
+        equals a table built from scratch, up to rounding in the distances after the edit
+        (they are shifted instead of summed again).
+        """
+        table = object.__new__(ArcLengthTable)
+        table._spline = spline
+        table._memo = {}
+        table._clamp = self._clamp
+        table._samples = self._samples
+        table._tolerance = self._tolerance
+        table._max_error = None
+        _, u_old, s_old, inverse_old, _, first_old = unpack(self._buffer)
+        shift = spline.n_segments - self._spline.n_segments
+        new_stop = stop + shift
+        fresh = np.ascontiguousarray(spline.coefficients[first:new_stop])
+        _check_rates(spline.coefficients if fresh.size == 0 else fresh)
+        u_new, s_new, inverse_new, stats_new = table._build_segments(fresh)
+        head, tail = int(first_old[first]), int(first_old[stop])
+        start = s_old[head]
+        end = start + s_new[-1]
+        u_parts = [u_old[: head + 1], first + u_new[1:], u_old[tail + 1 :] + shift]
+        s_parts = [s_old[: head + 1], start + s_new[1:], s_old[tail + 1 :] + (end - s_old[tail])]
+        inverse_parts = [inverse_old[:head], inverse_new, inverse_old[tail:]]
+        stats = None
+        if self._segment_stats is not None:
+            assert stats_new is not None
+            old = self._segment_stats
+            stats = np.concatenate([old[:first], stats_new, old[stop:]])
+        table._store(spline, u_parts, s_parts, inverse_parts, stats)
+        return table
 
     # -- properties ----------------------------------------------------------------------------
 
@@ -679,8 +730,27 @@ _CHUNK_SEGMENTS = 4096  # below this a certified build is too quick to be worth 
 _CHUNK_QUERIES = 65536  # and below this a batch of queries
 
 
+def _check_rates(coefficients: FloatArray) -> None:
+    """Refuse derivative coefficients whose squares would overflow or underflow float64."""
+    rate = float(np.abs(coefficients[:, 1:]).max())
+    if rate != 0.0 and not 1e-150 <= rate <= 1e150:
+        raise ValueError(
+            "`spline` is out of range for float64 arc lengths: its derivative "
+            f"coefficients reach {rate:.3g}, outside [1e-150, 1e150]; rescale the curve"
+        )
+
+
+def _max_error(stats: FloatArray) -> float:
+    """A certified table's ``max_error`` from its per-segment build stats.
+
+    Twice the worst inversion error seen at the check points (the peaks between them can be
+    higher), plus the summed quadrature error estimates.
+    """
+    return float(2.0 * stats[:, 0].max(initial=0.0) + stats[:, 1].sum())
+
+
 def _build_certified(
-    coefficients: FloatArray, tolerance: float, absolute: float
+    coefficients: FloatArray, tolerance: float
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Run the certified build kernel on chunks of segments in threads (:mod:`hermite._threads`).
 
@@ -689,13 +759,13 @@ def _build_certified(
     n_segments = coefficients.shape[0]
     workers = min(_threads.workers(), n_segments // _CHUNK_SEGMENTS)
     if workers <= 1:
-        return _kernels.build_certified(coefficients, tolerance, absolute, n_segments)
+        return _kernels.build_certified(coefficients, tolerance)
     bounds = np.linspace(0, n_segments, workers + 1).astype(int)
     with ThreadPoolExecutor(max_workers=workers) as pool:
         pieces = list(
             pool.map(
                 lambda lo_hi: _kernels.build_certified(
-                    coefficients[lo_hi[0] : lo_hi[1]], tolerance, absolute, n_segments
+                    coefficients[lo_hi[0] : lo_hi[1]], tolerance
                 ),
                 itertools.pairwise(bounds),
             )
@@ -704,18 +774,11 @@ def _build_certified(
     for start, (u_nodes, s_nodes, _, _) in zip(bounds[:-1], pieces, strict=True):
         u_parts.append(u_nodes[1:] + start)
         s_parts.append(s_nodes[1:] + s_parts[-1][-1])
-    stats = np.array(
-        [
-            max(piece[3][0] for piece in pieces),
-            sum(piece[3][1] for piece in pieces),
-            sum(piece[3][2] for piece in pieces),
-        ]
-    )
     return (
         np.concatenate(u_parts),
         np.concatenate(s_parts),
         np.concatenate([piece[2] for piece in pieces]),
-        stats,
+        np.concatenate([piece[3] for piece in pieces]),
     )
 
 

@@ -43,6 +43,22 @@ def _segment_end_points(points: FloatArray, closed: bool) -> tuple[FloatArray, F
     return points[:-1], points[1:]
 
 
+def _power_coefficients(
+    starts: FloatArray, segment_tangents: FloatArray, ends: FloatArray
+) -> FloatArray:
+    """Power-basis coefficients (n_segments, 4, dim) of segments from their Hermite data."""
+    # Hermite geometry per segment: [P0, T0, P1, T1], shape (n_segments, 4, dim).
+    geometry = np.stack([starts, segment_tangents[:, 0], ends, segment_tangents[:, 1]], 1)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked next
+        coefficients: FloatArray = np.einsum("kj,sjd->skd", HERMITE_MATRIX, geometry)
+    if not np.isfinite(coefficients).all():
+        raise ValueError(
+            "`points` and `tangents` are too large: the cubic coefficients overflow float64 "
+            f"(largest magnitude {np.abs(geometry).max():.3g}); scale the curve down"
+        )
+    return coefficients
+
+
 class HermiteSpline:
     """A piecewise cubic Hermite curve through ``points`` with the given tangents.
 
@@ -125,15 +141,7 @@ class HermiteSpline:
                 f"{' on a closed spline' if closed else ''}, got shape {slopes.shape}"
             )
         starts, ends = _segment_end_points(knots, closed)
-        # Hermite geometry per segment: [P0, T0, P1, T1], shape (n_segments, 4, dim).
-        geometry = np.stack([starts, segment_tangents[:, 0], ends, segment_tangents[:, 1]], 1)
-        with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked next
-            coefficients = np.einsum("kj,sjd->skd", HERMITE_MATRIX, geometry)
-        if not np.isfinite(coefficients).all():
-            raise ValueError(
-                "`points` and `tangents` are too large: the cubic coefficients overflow float64 "
-                f"(largest magnitude {np.abs(geometry).max():.3g}); scale the curve down"
-            )
+        coefficients = _power_coefficients(starts, segment_tangents, ends)
         self._points = read_only(knots)
         self._segment_tangents = read_only(np.ascontiguousarray(segment_tangents))
         self._coefficients = read_only(np.ascontiguousarray(coefficients))
@@ -142,6 +150,32 @@ class HermiteSpline:
         # Objects derived from this immutable spline, kept by the layers above (for example
         # arc-length tables, keyed by their options). Never part of equality or pickling.
         self._memo: dict[tuple[object, ...], object] = {}
+
+    def _with_segments(
+        self, points: FloatArray, first: int, stop: int, tangents: FloatArray
+    ) -> HermiteSpline:
+        """A copy of this spline with segments ``[first, stop)`` replaced, on knots ``points``.
+
+        ``tangents`` (k, 2, dim) are the new segments' tangents; they run between knots
+        ``first .. first + k`` of ``points`` (validated by the caller). Segments outside the
+        range are copied, not recomputed, so an edit costs the copies plus k segments.
+        """
+        spline = object.__new__(HermiteSpline)
+        k = tangents.shape[0]
+        index = np.arange(first, first + k + 1) % points.shape[0]
+        knots = points[index]
+        fresh = _power_coefficients(knots[:-1], tangents, knots[1:])
+        old = self._coefficients
+        spline._coefficients = read_only(np.concatenate([old[:first], fresh, old[stop:]]))
+        segment_tangents = self._segment_tangents
+        spline._segment_tangents = read_only(
+            np.concatenate([segment_tangents[:first], tangents, segment_tangents[stop:]])
+        )
+        spline._points = read_only(points)
+        spline._closed = self._closed
+        spline._extrapolate = self._extrapolate
+        spline._memo = {}
+        return spline
 
     # -- construction from other forms ---------------------------------------------------------
 

@@ -231,6 +231,61 @@ def _catmull_rom_tangents(
     return tangents
 
 
+def catmull_rom_segment_tangents(
+    knots: FloatArray,
+    alpha: float,
+    tension: float,
+    closed: bool,
+    end: str | None,
+    end_tangents: FloatArray | None,
+    first: int,
+    stop: int,
+) -> FloatArray:
+    """Tangents of segments ``[first, stop)`` of ``catmull_rom(knots, ...)``, from nearby knots.
+
+    A Catmull-Rom tangent depends on its knot's nearest distinct neighbours, so the segments
+    are computed from a window of knots around them, wide enough that the window's own ends
+    (where it applies end conditions of its own) are never used: the result equals the slice
+    of the whole curve's tangents. Arguments are as for :func:`catmull_rom`, already
+    validated; returns shape (stop - first, 2, dim).
+    """
+    n = knots.shape[0]
+    condition, given = _validate_end(end, end_tangents, closed, knots.shape[1])
+    low, high = first, stop  # knots first .. stop are the segments' ends
+    for step in (-1, 1):  # reach two distinct neighbours past the ends, plus one knot
+        index, distinct = (low if step < 0 else high), 0
+        while distinct < 2 and (closed or 0 <= index + step < n) and abs(index - first) <= n:
+            if np.any(knots[(index + step) % n] != knots[index % n]):
+                distinct += 1
+            index += step
+        if step < 0:
+            low = index - 1
+        else:
+            high = index + 1
+    if high - low + 1 >= n:  # the window is the whole curve
+        window, offset, open_window = knots, 0, not closed
+    elif closed:
+        window, offset, open_window = knots[np.arange(low, high + 1) % n], low, True
+    else:
+        low, high = max(low, 0), min(high, n - 1)
+        window, offset, open_window = knots[low : high + 1], low, True
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
+        tangents = _catmull_rom_tangents(
+            window,
+            alpha,
+            1.0 - tension,
+            not open_window,
+            condition if open_window and not closed else "closed",
+            given,
+        )
+    _check_finite_tangents(tangents, "`points` and `tension`")
+    if not open_window:
+        return tangents[first:stop]
+    # a window's artificial ends get end conditions that the curve does not have; the
+    # segments asked for lie at least two distinct knots inside them
+    return tangents[first - offset : stop - offset]
+
+
 def _per_point(value: npt.ArrayLike, name: str, n: int) -> FloatArray:
     """A scalar or one value per point, as a column of shape (n, 1)."""
     array = as_float_array(value, name)

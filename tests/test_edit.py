@@ -1,0 +1,149 @@
+"""Editable paths: local rebuilds equal full rebuilds, and stay local."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hermite import ArcLengthTable, catmull_rom
+from hermite._arclength_reference import unpack
+from hermite.edit import EditablePath
+
+EPS = np.finfo(float).eps
+
+
+def assert_equals_full_rebuild(path, options, table_options):
+    spline = catmull_rom(path.points, **options)
+    np.testing.assert_array_equal(path.spline.coefficients, spline.coefficients)
+    np.testing.assert_array_equal(path.spline.segment_tangents, spline.segment_tangents)
+    assert path.spline == spline
+    table = ArcLengthTable(spline, **table_options)
+    length = table.length
+    assert path.table.length == pytest.approx(length, rel=1e-15, abs=1e-300)
+    ours, theirs = unpack(path.table._buffer), unpack(table._buffer)
+    # the same intervals (nodes after the edit are shifted by whole segments, which can round
+    # differently from computing i + t afresh: an ulp) and the same inverses, exactly
+    assert ours[1].shape == theirs[1].shape
+    n = spline.n_segments
+    np.testing.assert_allclose(ours[1], theirs[1], rtol=0, atol=2 * EPS * n)
+    np.testing.assert_array_equal(ours[3], theirs[3])
+    np.testing.assert_allclose(ours[2], theirs[2], rtol=0, atol=8 * EPS * length)
+    np.testing.assert_allclose(
+        path.table.segment_lengths, table.segment_lengths, rtol=0, atol=8 * EPS * length
+    )
+    d = np.linspace(0.0, length, 97)
+    np.testing.assert_allclose(
+        path.table.sample_by_distance(d),
+        table.sample_by_distance(d),
+        rtol=0,
+        atol=1e-13 * max(1.0, length),
+    )
+    gap = path.table.param_at(d) - table.param_at(d)
+    if spline.closed:  # d = length may land on the loop's end in one table, its start in the other
+        n = spline.n_segments
+        gap = (gap + n / 2) % n - n / 2
+    np.testing.assert_allclose(gap, 0.0, rtol=0, atol=1e-12)
+    # unit tangents inside (at an end that stops, as repeated points do, the direction is
+    # ill-conditioned: an ulp of distance turns it by ~1e-12)
+    np.testing.assert_allclose(
+        path.table.sample_by_distance(d[1:-1], nu=1),
+        table.sample_by_distance(d[1:-1], nu=1),
+        rtol=0,
+        atol=1e-9,
+    )
+    if table_options.get("samples_per_segment") is None:
+        assert path.table.max_error == pytest.approx(table.max_error, rel=1e-12)
+
+
+def random_edit(rng, path):
+    n = len(path.points)
+    closed = path.spline.closed
+    point = rng.normal(size=path.points.shape[1]).round(1)
+    kind = rng.integers(3)
+    if kind == 2 and n - 1 >= (3 if closed else 2):
+        return path.remove(int(rng.integers(-n, n)))
+    if kind == 1:
+        return path.insert(int(rng.integers(0, n + 1)), point)
+    return path.move(int(rng.integers(-n, n)), point)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_edits_equal_full_rebuilds(seed):
+    rng = np.random.default_rng(seed)
+    closed = bool(seed % 2)
+    n = int(rng.integers(4, 14))
+    points = rng.normal(size=(n, int(rng.integers(2, 4)))).round(1)
+    if seed % 3 == 0:  # repeated points: the knot spacing skips them
+        points[3] = points[2]
+    options = {
+        "alpha": [0.0, 0.5, 1.0][seed % 3],
+        "tension": 0.25 if seed % 4 == 1 else 0.0,
+        "closed": closed,
+        "end": None if closed else ["extrapolate", "natural"][seed % 2 == 0],
+    }
+    table_options = {"samples_per_segment": 12} if seed % 5 == 4 else {}
+    path = EditablePath(points, **options, **table_options)
+    for _ in range(8):
+        path = random_edit(rng, path)
+        assert_equals_full_rebuild(path, options, table_options)
+
+
+def test_clamped_ends_and_a_long_chain_of_edits():
+    rng = np.random.default_rng(99)
+    options = {"end": "clamped", "end_tangents": [[1.0, 0.0], [0.0, 1.0]], "alpha": 0.5}
+    path = EditablePath(rng.normal(size=(30, 2)), **options)
+    for _ in range(60):
+        path = random_edit(rng, path)
+    assert_equals_full_rebuild(path, options, {})
+
+
+def test_a_uniform_interior_move_recomputes_four_segments():
+    points = np.column_stack([np.arange(20.0), np.sin(np.arange(20.0))])
+    path = EditablePath(points, alpha=0.0)
+    assert path.changed_segments == range(19)
+    moved = path.move(10, [10.0, 3.0])
+    assert moved.changed_segments == range(8, 12)
+    inserted = path.insert(10, [9.5, 2.0])
+    assert inserted.changed_segments == range(8, 12)
+    removed = path.remove(10)
+    assert removed.changed_segments == range(8, 11)
+    # near an end the natural-looking extrapolated ends reach one knot further
+    assert path.move(1, [1.0, 2.0]).changed_segments == range(0, 3)
+
+
+def test_repeated_points_widen_the_rebuild_as_far_as_tangents_change():
+    points = np.column_stack([np.arange(20.0), np.cos(np.arange(20.0))])
+    points[11] = points[10]
+    path = EditablePath(points, alpha=0.5)
+    moved = path.move(9, [9.0, 2.0])
+    assert moved.changed_segments.start <= 7
+    assert moved.changed_segments.stop >= 12
+    assert_equals_full_rebuild(moved, {"alpha": 0.5}, {})
+
+
+def test_the_original_path_is_untouched():
+    points = np.random.default_rng(1).normal(size=(8, 3))
+    before = points.copy()
+    path = EditablePath(points)
+    spline, table = path.spline, path.table
+    coefficients = spline.coefficients.copy()
+    path.move(3, [0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(points, before)
+    np.testing.assert_array_equal(path.points, before)
+    assert path.spline is spline
+    assert path.table is table
+    np.testing.assert_array_equal(spline.coefficients, coefficients)
+
+
+def test_bad_edits_are_refused_by_name():
+    path = EditablePath([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]])
+    with pytest.raises(TypeError, match="`index` must be an integer"):
+        path.move(1.5, [0.0, 0.0])
+    with pytest.raises(ValueError, match=r"`index` must be in \[-3, 3\)"):
+        path.move(3, [0.0, 0.0])
+    with pytest.raises(ValueError, match=r"`point` must have shape \(2,\)"):
+        path.insert(0, [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="`point` must be finite"):
+        path.move(0, [np.nan, 0.0])
+    with pytest.raises(ValueError, match="removing a point would leave too few"):
+        path.remove(0).remove(0)
