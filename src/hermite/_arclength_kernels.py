@@ -468,10 +468,6 @@ def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
     start = u_nodes[j]
     span = s_nodes[j + 1] - s_nodes[j]
     sigma = (d - s_nodes[j]) / span if span > 0.0 else 0.0
-    if sigma <= 0.0:  # a node's distance gives the node's parameter exactly, not u + 1 ulp
-        return start
-    if sigma >= 1.0:
-        return u_nodes[j + 1]
     # Clenshaw on row j, of fixed degree and indexed in place: a row view costs more here
     y = 2.0 * sigma - 1.0
     upper = 0.0
@@ -481,10 +477,9 @@ def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
         lower = upper
         upper = temp
     x = y * upper - lower + inverse[j, 0]
-    if x < -1.0:
-        x = -1.0
-    elif x > 1.0:
-        x = 1.0
+    # clamped, and exact at the interval's ends: a node's distance gives the node's parameter
+    # (a select, not an early return, which slows the query loops by a third)
+    x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
     return start + 0.5 * (u_nodes[j + 1] - start) * (x + 1.0)
 
 
