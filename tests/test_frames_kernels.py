@@ -100,3 +100,68 @@ def test_double_reflection_is_exact_on_a_circle():
         positions[:-1], tangents[:-1], inward[:-1], positions[1:], tangents[1:]
     )
     np.testing.assert_allclose(carried, inward[1:], rtol=0, atol=1e-14)
+
+
+def _query_inputs(table, frames, d):
+    """What FrameTable passes the query kernel for distances ``d``."""
+    positions = table.sample_by_distance(d)
+    tangents = table.sample_by_distance(d, nu=1)
+    curvatures = table.sample_by_distance(d, nu=2)
+    angles = np.random.default_rng(0).uniform(-3, 3, d.shape)
+    codes = {"rotation_minimizing": 0, "frenet": 1, "up_vector": 2}
+    return (
+        frames._node_distances, frames._node_positions, frames._node_tangents,
+        frames._node_normals, frames._twist, frames._exact, codes[frames.mode], frames._up,
+        0.05, d, positions, tangents, curvatures, angles, frames.body_axes,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("mode", ["rotation_minimizing", "frenet", "up_vector"])
+@pytest.mark.parametrize("closed", [False, True])
+def test_query_frames_matches_reference(mode, closed):
+    from hermite import ArcLengthTable, FrameTable, catmull_rom
+
+    rng = np.random.default_rng(7 + closed)
+    points = rng.normal(size=(9, 3)) * 3.0
+    points[4] = points[3] + [0.0, 0.0, 1.0]  # a vertical step: up-vector frames carry there
+    table = ArcLengthTable(catmull_rom(points, closed=closed))
+    frames = FrameTable(table, mode=mode, forward_axis=(0, 0, -1), up_axis=(0, 1, 0))
+    d = np.concatenate([rng.uniform(0, table.length, 400), [0.0, table.length]])
+    args = _query_inputs(table, frames, d)
+    fast_frames, fast_q = np.empty((d.size, 3, 3)), np.empty((d.size, 4))
+    slow_frames, slow_q = np.empty((d.size, 3, 3)), np.empty((d.size, 4))
+    kernels.query_frames(*args, fast_frames, fast_q)
+    reference.query_frames(*args, slow_frames, slow_q)
+    np.testing.assert_allclose(fast_frames, slow_frames, rtol=0, atol=1e-13)
+    # the same rotation: q and -q are one (the sign rule could differ where w rounds to 0)
+    gap = np.minimum(np.abs(fast_q - slow_q).max(axis=1), np.abs(fast_q + slow_q).max(axis=1))
+    assert gap.max() < 1e-13
+    np.testing.assert_allclose(np.linalg.norm(fast_q, axis=1), 1.0, rtol=0, atol=1e-15)
+    assert np.all((fast_q[:, 0] > 0.0) | (np.abs(fast_q[:, 0]) < 1e-12))
+
+
+def test_matrix_quaternions_against_scipy():
+    from scipy.spatial.transform import Rotation
+
+    rotations = Rotation.random(500, random_state=3)
+    matrices = np.ascontiguousarray(rotations.as_matrix())
+    expected = rotations.as_quat()[:, [3, 0, 1, 2]]  # scipy is scalar-last
+    ours = reference.matrix_quaternions(matrices)
+    gap = np.minimum(np.abs(ours - expected).max(axis=1), np.abs(ours + expected).max(axis=1))
+    assert gap.max() < 1e-14
+    assert np.all(ours[:, 0] >= 0.0)
+
+
+def test_scalar_frame_queries_equal_the_batch_path():
+    from hermite import ArcLengthTable, FrameTable, catmull_rom
+
+    points = np.random.default_rng(2).normal(size=(7, 3)) * 2.0
+    for closed in (False, True):
+        table = ArcLengthTable(catmull_rom(points, closed=closed))
+        for mode in ("rotation_minimizing", "frenet", "up_vector"):
+            frames = FrameTable(table, mode=mode, roll=([0.0, 1.0], [0.0, 0.3]))
+            d = np.linspace(-1.0, table.length + 1.0, 41)
+            batch = frames.orientation_by_distance(d)
+            one_by_one = np.array([frames.orientation_by_distance(float(x)) for x in d])
+            np.testing.assert_allclose(one_by_one, batch, rtol=0, atol=1e-15)
+            assert frames.orientation_by_distance(1.5).shape == (4,)

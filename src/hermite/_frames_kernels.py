@@ -1,4 +1,7 @@
-"""Numba kernel for frame propagation; :mod:`hermite._frames_reference` is its NumPy twin."""
+"""Numba kernels for frames: propagation along nodes and queries by distance.
+
+:mod:`hermite._frames_reference` holds their NumPy twins.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +11,13 @@ import numba as nb
 import numpy as np
 import numpy.typing as npt
 
+from hermite._frames_reference import PARALLEL
 from hermite._jit import kernel, readonly_array
 from hermite._validation import FloatArray
 
-__all__ = ["propagate_normals"]
+__all__ = ["propagate_normals", "query_frames"]
+
+_PARALLEL = PARALLEL
 
 
 @kernel(nogil=True)
@@ -96,3 +102,166 @@ def propagate_normals(
             norm = _make_perpendicular(normal, tangents[k])
         for j in range(3):
             out[k, j] = normal[j] / norm
+
+
+@kernel(nogil=True, inline="always")
+def _unit_perpendicular(vector: FloatArray, tangent: FloatArray, out: FloatArray) -> None:
+    """``vector`` made perpendicular to unit ``tangent`` (two passes) and unit, into ``out``."""
+    for j in range(3):
+        out[j] = vector[j]
+    for _ in range(2):  # one pass leaves eps / |rest| along the tangent; the second removes it
+        along = 0.0
+        for j in range(3):
+            along += out[j] * tangent[j]
+        for j in range(3):
+            out[j] -= along * tangent[j]
+    norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
+    if norm > 0.0:
+        for j in range(3):
+            out[j] /= norm
+
+
+@kernel(nogil=True, inline="always")
+def _rotate_in_place(normal: FloatArray, tangent: FloatArray, angle: float) -> None:
+    """Rotate ``normal`` (perpendicular to unit ``tangent``) by ``angle`` about the tangent."""
+    c, s = math.cos(angle), math.sin(angle)
+    x = tangent[1] * normal[2] - tangent[2] * normal[1]
+    y = tangent[2] * normal[0] - tangent[0] * normal[2]
+    z = tangent[0] * normal[1] - tangent[1] * normal[0]
+    normal[0] = c * normal[0] + s * x
+    normal[1] = c * normal[1] + s * y
+    normal[2] = c * normal[2] + s * z
+
+
+@kernel(nogil=True, inline="always")
+def _matrix_quaternion(m: FloatArray, out: FloatArray) -> None:
+    """Unit quaternion of rotation matrix ``m`` (3, 3), canonical sign, into ``out`` (Shepperd)."""
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    squares = (
+        1.0 + trace,
+        1.0 + m[0, 0] - m[1, 1] - m[2, 2],
+        1.0 - m[0, 0] + m[1, 1] - m[2, 2],
+        1.0 - m[0, 0] - m[1, 1] + m[2, 2],
+    )
+    pick = 0
+    for k in range(1, 4):
+        if squares[k] > squares[pick]:
+            pick = k
+    a, b, c = m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]
+    d, e, f = m[0, 1] + m[1, 0], m[0, 2] + m[2, 0], m[1, 2] + m[2, 1]
+    if pick == 0:
+        out[0], out[1], out[2], out[3] = squares[0], a, b, c
+    elif pick == 1:
+        out[0], out[1], out[2], out[3] = a, squares[1], d, e
+    elif pick == 2:
+        out[0], out[1], out[2], out[3] = b, d, squares[2], f
+    else:
+        out[0], out[1], out[2], out[3] = c, e, f, squares[3]
+    norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3])
+    first = 0
+    while first < 3 and out[first] == 0.0:
+        first += 1
+    sign = -1.0 if out[first] < 0.0 else 1.0
+    for k in range(4):
+        out[k] = sign * out[k] / norm + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+@kernel(
+    nb.void(
+        readonly_array(1), readonly_array(2), readonly_array(2), readonly_array(2),
+        readonly_array(1), nb.types.Array(nb.boolean, 1, "C", readonly=True), nb.int64,
+        readonly_array(1), nb.float64, readonly_array(1), readonly_array(2), readonly_array(2),
+        readonly_array(2), readonly_array(1), readonly_array(2), nb.float64[:, :, ::1],
+        nb.float64[:, ::1],
+    ),
+    nogil=True,
+)  # fmt: skip
+def query_frames(nodes: FloatArray, node_positions: FloatArray, node_tangents: FloatArray,
+                 node_normals: FloatArray, twist: FloatArray, exact: npt.NDArray[np.bool_],
+                 mode: int, up: FloatArray, threshold: float, d: FloatArray,
+                 positions: FloatArray, tangents: FloatArray, curvatures: FloatArray,
+                 angles: FloatArray, body: FloatArray, frames: FloatArray,
+                 quaternions: FloatArray) -> None:  # fmt: skip
+    """Frames and body quaternions at distances ``d`` (see the reference for the rule)."""
+    carried = np.empty(3)
+    normal = np.empty(3)
+    candidate = np.empty(3)
+    world = np.empty((3, 3))
+    last = nodes.shape[0] - 2
+    for q in range(d.shape[0]):
+        # the node at or before d: binary search
+        low, high = 0, last
+        while low < high:
+            middle = (low + high + 1) // 2
+            if nodes[middle] <= d[q]:
+                low = middle
+            else:
+                high = middle - 1
+        k = low
+        fraction = (d[q] - nodes[k]) / (nodes[k + 1] - nodes[k])
+        # double reflection from node k to the exact position and tangent (Wang et al. 2008)
+        c1 = 0.0
+        vr = 0.0
+        vt = 0.0
+        for j in range(3):
+            v = positions[q, j] - node_positions[k, j]
+            c1 += v * v
+            vr += v * node_normals[k, j]
+            vt += v * node_tangents[k, j]
+        factor = 2.0 / c1 if c1 > 0.0 else 0.0
+        c2 = 0.0
+        projection = 0.0
+        for j in range(3):
+            v = positions[q, j] - node_positions[k, j]
+            reflected = node_normals[k, j] - factor * vr * v
+            gap = tangents[q, j] - (node_tangents[k, j] - factor * vt * v)
+            carried[j] = reflected
+            c2 += gap * gap
+            projection += gap * reflected
+        factor2 = 2.0 / c2 if c2 > 0.0 else 0.0
+        for j in range(3):
+            v = positions[q, j] - node_positions[k, j]
+            gap = tangents[q, j] - (node_tangents[k, j] - factor * vt * v)
+            carried[j] -= factor2 * projection * gap
+        _unit_perpendicular(carried, tangents[q], normal)
+        _rotate_in_place(normal, tangents[q], fraction * twist[k])
+        if mode != 0 and exact[k]:
+            if mode == 1:  # Frenet: the curvature's direction, on the carried normal's side
+                size = math.sqrt(
+                    curvatures[q, 0] ** 2 + curvatures[q, 1] ** 2 + curvatures[q, 2] ** 2
+                )
+                use = size > threshold
+                if use:
+                    _unit_perpendicular(curvatures[q], tangents[q], candidate)
+                    side = candidate[0] * normal[0] + candidate[1] * normal[1]
+                    side += candidate[2] * normal[2]
+                    if side < 0.0:
+                        for j in range(3):
+                            candidate[j] = -candidate[j]
+            else:  # up vector, unless the tangent is parallel to it
+                t = tangents[q]
+                x = t[1] * up[2] - t[2] * up[1]
+                y = t[2] * up[0] - t[0] * up[2]
+                z = t[0] * up[1] - t[1] * up[0]
+                use = math.sqrt(x * x + y * y + z * z) > _PARALLEL
+                if use:
+                    _unit_perpendicular(up, t, candidate)
+            if use:
+                for j in range(3):
+                    normal[j] = candidate[j]
+        _rotate_in_place(normal, tangents[q], angles[q])
+        t = tangents[q]
+        for j in range(3):
+            frames[q, 0, j] = t[j]
+            frames[q, 1, j] = normal[j]
+        frames[q, 2, 0] = t[1] * normal[2] - t[2] * normal[1]
+        frames[q, 2, 1] = t[2] * normal[0] - t[0] * normal[2]
+        frames[q, 2, 2] = t[0] * normal[1] - t[1] * normal[0]
+        # world = [T N B] (as columns) times body transposed
+        for r in range(3):
+            for c in range(3):
+                total = 0.0
+                for j in range(3):
+                    total += frames[q, j, r] * body[c, j]
+                world[r, c] = total
+        _matrix_quaternion(world, quaternions[q])

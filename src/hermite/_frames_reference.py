@@ -7,7 +7,16 @@ import numpy.typing as npt
 
 from hermite._validation import FloatArray
 
-__all__ = ["double_reflection", "propagate_normals"]
+__all__ = [
+    "FRENET",
+    "PARALLEL",
+    "ROTATION_MINIMIZING",
+    "UP_VECTOR",
+    "double_reflection",
+    "matrix_quaternions",
+    "propagate_normals",
+    "query_frames",
+]
 
 
 def double_reflection(
@@ -69,3 +78,121 @@ def propagate_normals(
                 positions[k - 1], tangents[k - 1], out[k - 1], positions[k], tangents[k]
             )
         out[k] = _orthonormal(normal, tangents[k])
+
+
+# Frame modes as the query kernels number them.
+ROTATION_MINIMIZING, FRENET, UP_VECTOR = 0, 1, 2
+PARALLEL = 1e-9  # |T x up| below this counts as parallel
+
+
+def _perpendicular_rows(vector: FloatArray, tangent: FloatArray) -> FloatArray:
+    """``vector`` made perpendicular to unit ``tangent`` and unit, rows of shape (m, 3)."""
+    rest = vector - np.sum(vector * tangent, axis=-1, keepdims=True) * tangent
+    # twice: when vector is nearly along the tangent, one pass leaves an error of
+    # eps / |rest| along it; the second removes that
+    rest = rest - np.sum(rest * tangent, axis=-1, keepdims=True) * tangent
+    norm = np.sqrt(np.sum(rest * rest, axis=-1, keepdims=True))
+    result: FloatArray = rest / np.where(norm > 0.0, norm, 1.0)
+    return result
+
+
+def _cross_rows(a: FloatArray, b: FloatArray) -> FloatArray:
+    return np.stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ],
+        axis=-1,
+    )
+
+
+def _rotate_rows(normal: FloatArray, tangent: FloatArray, angle: FloatArray) -> FloatArray:
+    """Rotate ``normal`` (perpendicular to unit ``tangent``) by ``angle`` about the tangent."""
+    turn = angle[:, np.newaxis]
+    result: FloatArray = np.cos(turn) * normal + np.sin(turn) * _cross_rows(tangent, normal)
+    return result
+
+
+def matrix_quaternions(m: FloatArray) -> FloatArray:
+    """Unit scalar-first quaternions of rotation matrices (m, 3, 3), ``w >= 0`` (Shepperd)."""
+    trace = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
+    squares = np.stack(
+        [
+            1.0 + trace,
+            1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2],
+            1.0 - m[:, 0, 0] + m[:, 1, 1] - m[:, 2, 2],
+            1.0 - m[:, 0, 0] - m[:, 1, 1] + m[:, 2, 2],
+        ],
+        axis=-1,
+    )
+    pick = np.argmax(squares, axis=-1)
+    a, b, c = m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]
+    d, e, f = m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1]
+    rows = np.stack(
+        [
+            np.stack([squares[:, 0], a, b, c], -1),
+            np.stack([a, squares[:, 1], d, e], -1),
+            np.stack([b, d, squares[:, 2], f], -1),
+            np.stack([c, e, f, squares[:, 3]], -1),
+        ],
+        axis=1,
+    )
+    chosen = rows[np.arange(m.shape[0]), pick]
+    chosen = chosen / np.sqrt(np.sum(chosen * chosen, axis=-1, keepdims=True))
+    # canonical sign: w > 0, or on a tie the first nonzero of x, y, z positive
+    first = np.take_along_axis(chosen, np.argmax(chosen != 0.0, axis=-1)[:, np.newaxis], -1)
+    result: FloatArray = np.where(first < 0.0, -chosen, chosen) + 0.0
+    return result
+
+
+def query_frames(
+    nodes: FloatArray,
+    node_positions: FloatArray,
+    node_tangents: FloatArray,
+    node_normals: FloatArray,
+    twist: FloatArray,
+    exact: npt.NDArray[np.bool_],
+    mode: int,
+    up: FloatArray,
+    threshold: float,
+    d: FloatArray,
+    positions: FloatArray,
+    tangents: FloatArray,
+    curvatures: FloatArray,
+    angles: FloatArray,
+    body: FloatArray,
+    frames: FloatArray,
+    quaternions: FloatArray,
+) -> None:
+    """Frames and body quaternions at distances ``d`` (m,), into ``frames`` and ``quaternions``.
+
+    ``positions``, ``tangents`` and (for Frenet frames) ``curvatures`` (m, 3) are the curve's at
+    ``d``; ``angles`` (m,) the roll plus the share of the holonomy there. From the node before
+    each distance: one double-reflection step to the exact tangent, the step's twist in
+    proportion, the mode's own normal where its rule holds (``exact``), then the angles.
+    ``frames[q]`` gets rows T, N, B; ``quaternions[q]`` the rotation taking the body's axes
+    (the columns of ``body``: forward, up, side) onto them.
+    """
+    left = np.clip(np.searchsorted(nodes, d, side="right") - 1, 0, nodes.size - 2)
+    fraction = (d - nodes[left]) / (nodes[left + 1] - nodes[left])  # nodes increase
+    carried = double_reflection(
+        node_positions[left], node_tangents[left], node_normals[left], positions, tangents
+    )
+    normals = _rotate_rows(_perpendicular_rows(carried, tangents), tangents, fraction * twist[left])
+    if mode != ROTATION_MINIMIZING:
+        if mode == FRENET:
+            candidates = _perpendicular_rows(curvatures, tangents)
+            valid = np.sqrt(np.sum(curvatures * curvatures, axis=-1)) > threshold
+            flip = np.sum(candidates * normals, axis=-1) < 0.0  # on the carried normal's side
+            candidates = np.where(flip[:, np.newaxis], -candidates, candidates)
+        else:
+            upward = np.broadcast_to(up, tangents.shape)
+            candidates = _perpendicular_rows(upward, tangents)
+            across = _cross_rows(tangents, upward)
+            valid = np.sqrt(np.sum(across * across, axis=-1)) > PARALLEL
+        normals = np.where((valid & exact[left])[:, np.newaxis], candidates, normals)
+    normals = _rotate_rows(normals, tangents, angles)
+    binormals = _cross_rows(tangents, normals)
+    frames[:] = np.stack([tangents, normals, binormals], axis=1)
+    quaternions[:] = matrix_quaternions(np.swapaxes(frames, 1, 2) @ body.T)

@@ -35,13 +35,14 @@ Quaternions are scalar-first ``(w, x, y, z)``: the rotation that takes the body'
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from hermite import _frames_kernels
+from hermite import _frames_kernels, _frames_reference
 from hermite._arclength_reference import unpack
 from hermite._frames_reference import double_reflection
 from hermite._validation import (
@@ -53,13 +54,18 @@ from hermite._validation import (
     unit_rows,
 )
 from hermite.arclength import ArcLengthTable
-from hermite.quaternion import rotation_matrix_to_quaternion
 
 __all__ = ["FRAME_MODES", "FrameTable"]
 
+_MODE_CODES = {
+    "rotation_minimizing": _frames_reference.ROTATION_MINIMIZING,
+    "frenet": _frames_reference.FRENET,
+    "up_vector": _frames_reference.UP_VECTOR,
+}
+
 FrameMode = Literal["rotation_minimizing", "frenet", "up_vector"]
 FRAME_MODES = ("rotation_minimizing", "frenet", "up_vector")
-_PARALLEL = 1e-9  # |T x up| below this counts as parallel
+_PARALLEL = _frames_reference.PARALLEL  # |T x up| below this counts as parallel
 # at least this many frame nodes per arc-length interval: certified intervals are short where
 # the speed changes fast, which is where the double reflection needs short steps too
 _MIN_STEPS = 16
@@ -350,46 +356,9 @@ class FrameTable:
         tangent, normal, binormal : ndarray, shape (..., 3)
             A right-handed orthonormal frame at each distance, roll included.
         """
-        distances = as_float_array(d, "d")
-        flat = distances.reshape(-1)
-        if self._closed:
-            flat = np.minimum(flat % self._length, self._length)
-        else:
-            flat = np.clip(flat, 0.0, self._length)
-        positions = self._table.sample_by_distance(flat)
-        tangents = self._table.sample_by_distance(flat, nu=1)
-        # one double-reflection step from the node before, to the exact tangent here, then the
-        # step's twist in proportion (zero for rotation-minimizing frames)
-        nodes = self._node_distances
-        left = np.clip(np.searchsorted(nodes, flat, side="right") - 1, 0, nodes.size - 2)
-        fraction = (flat - nodes[left]) / (nodes[left + 1] - nodes[left])  # nodes increase
-        carried = double_reflection(
-            self._node_positions[left],
-            self._node_tangents[left],
-            self._node_normals[left],
-            positions,
-            tangents,
-        )
-        normals = _rotate_about(
-            _perpendicular(carried, tangents), tangents, fraction * self._twist[left]
-        )
-        if self._mode != "rotation_minimizing":  # the mode's own rule, where it holds
-            candidates, valid = self._candidates(flat, tangents)
-            if self._mode == "frenet":  # on the side of the carried normal
-                flip = np.sum(candidates * normals, axis=-1) < 0.0
-                candidates = np.where(flip[:, np.newaxis], -candidates, candidates)
-            use = (valid & self._exact[left])[:, np.newaxis]
-            normals = np.where(use, candidates, normals)
-        angle = np.zeros(flat.shape)
-        if self._closed:
-            angle += self._holonomy * flat / self._length
-        if self._roll is not None:
-            angle += self._roll(flat) if callable(self._roll) else self._roll
-        if np.any(angle != 0.0):
-            normals = _rotate_about(normals, tangents, angle)
-        binormals = np.cross(tangents, normals)
-        shape = (*distances.shape, 3)
-        return tangents.reshape(shape), normals.reshape(shape), binormals.reshape(shape)
+        frames, _, shape = self._query(d)
+        tangents, normals, binormals = (frames[:, k].reshape(*shape, 3) for k in range(3))
+        return tangents, normals, binormals
 
     def orientation_by_distance(self, d: npt.ArrayLike) -> FloatArray:
         """Scalar-first unit quaternions ``(w, x, y, z)`` of the body at distances ``d``.
@@ -405,9 +374,58 @@ class FrameTable:
             Rotations taking ``forward_axis`` to the tangent and ``up_axis`` to the normal, in
             canonical sign (``w >= 0``).
         """
-        tangent, normal, binormal = self.frames_by_distance(d)
-        world = np.stack([tangent, normal, binormal], axis=-1)
-        return rotation_matrix_to_quaternion(world @ self._body.T)  # canonical sign
+        _, quaternions, shape = self._query(d)
+        return quaternions.reshape(*shape, 4)
+
+    def _query(self, d: npt.ArrayLike) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
+        """Frames (m, 3, 3), quaternions (m, 4) and the shape of ``d``, by the query kernel.
+
+        From the node before each distance: one double-reflection step to the exact tangent
+        there, that step's twist in proportion (zero for rotation-minimizing frames), the
+        mode's own normal where its rule holds, then the roll and the holonomy's share.
+        """
+        table = self._table
+        if type(d) is float and math.isfinite(d):  # one distance from game code: scalar paths
+            x = (
+                min(d % self._length, self._length)
+                if self._closed
+                else min(max(d, 0.0), self._length)
+            )
+            shape: tuple[int, ...] = ()
+            flat = np.array([x])
+            positions = table.sample_by_distance(x).reshape(1, 3)
+            tangents = table.sample_by_distance(x, nu=1).reshape(1, 3)
+            curvatures = (
+                table.sample_by_distance(x, nu=2).reshape(1, 3)
+                if self._mode == "frenet"
+                else tangents
+            )
+        else:
+            distances = as_float_array(d, "d")
+            shape, flat = distances.shape, distances.reshape(-1)
+            if self._closed:
+                flat = np.minimum(flat % self._length, self._length)
+            else:
+                flat = np.clip(flat, 0.0, self._length)
+            positions = table.sample_by_distance(flat)
+            tangents = table.sample_by_distance(flat, nu=1)
+            curvatures = (
+                table.sample_by_distance(flat, nu=2) if self._mode == "frenet" else tangents
+            )
+        angles = np.zeros(flat.shape)
+        if self._closed:
+            angles += self._holonomy * flat / self._length
+        if self._roll is not None:
+            angles += self._roll(flat) if callable(self._roll) else self._roll
+        frames = np.empty((flat.size, 3, 3))
+        quaternions = np.empty((flat.size, 4))
+        _frames_kernels.query_frames(
+            self._node_distances, self._node_positions, self._node_tangents,
+            self._node_normals, self._twist, self._exact, _MODE_CODES[self._mode], self._up,
+            self._curvature_threshold or 0.0, flat, positions, tangents, curvatures, angles,
+            self._body, frames, quaternions,
+        )  # fmt: skip
+        return frames, quaternions, shape
 
     def transform_by_distance(self, d: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Position ``(..., 3)`` and scalar-first orientation ``(..., 4)`` at distances ``d``.
