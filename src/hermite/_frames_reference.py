@@ -14,8 +14,10 @@ __all__ = [
     "UP_VECTOR",
     "double_reflection",
     "matrix_quaternions",
+    "perpendicular",
     "propagate_normals",
     "query_frames",
+    "rotate_about",
 ]
 
 
@@ -85,8 +87,8 @@ ROTATION_MINIMIZING, FRENET, UP_VECTOR = 0, 1, 2
 PARALLEL = 1e-9  # |T x up| below this counts as parallel
 
 
-def _perpendicular_rows(vector: FloatArray, tangent: FloatArray) -> FloatArray:
-    """``vector`` made perpendicular to unit ``tangent`` and unit, rows of shape (m, 3)."""
+def perpendicular(vector: FloatArray, tangent: FloatArray) -> FloatArray:
+    """``vector`` made perpendicular to unit ``tangent`` and unit, rows of shape (..., 3)."""
     rest = vector - np.sum(vector * tangent, axis=-1, keepdims=True) * tangent
     # twice: when vector is nearly along the tangent, one pass leaves an error of
     # eps / |rest| along it; the second removes that
@@ -107,7 +109,7 @@ def _cross_rows(a: FloatArray, b: FloatArray) -> FloatArray:
     )
 
 
-def _rotate_rows(normal: FloatArray, tangent: FloatArray, angle: FloatArray) -> FloatArray:
+def rotate_about(normal: FloatArray, tangent: FloatArray, angle: FloatArray) -> FloatArray:
     """Rotate ``normal`` (perpendicular to unit ``tangent``) by ``angle`` about the tangent."""
     turn = angle[:, np.newaxis]
     result: FloatArray = np.cos(turn) * normal + np.sin(turn) * _cross_rows(tangent, normal)
@@ -179,20 +181,20 @@ def query_frames(
     carried = double_reflection(
         node_positions[left], node_tangents[left], node_normals[left], positions, tangents
     )
-    normals = _rotate_rows(_perpendicular_rows(carried, tangents), tangents, fraction * twist[left])
+    normals = rotate_about(perpendicular(carried, tangents), tangents, fraction * twist[left])
     if mode != ROTATION_MINIMIZING:
         if mode == FRENET:
-            candidates = _perpendicular_rows(curvatures, tangents)
+            candidates = perpendicular(curvatures, tangents)
             valid = np.sqrt(np.sum(curvatures * curvatures, axis=-1)) > threshold
             flip = np.sum(candidates * normals, axis=-1) < 0.0  # on the carried normal's side
             candidates = np.where(flip[:, np.newaxis], -candidates, candidates)
         else:
             upward = np.broadcast_to(up, tangents.shape)
-            candidates = _perpendicular_rows(upward, tangents)
+            candidates = perpendicular(upward, tangents)
             across = _cross_rows(tangents, upward)
             valid = np.sqrt(np.sum(across * across, axis=-1)) > PARALLEL
         normals = np.where((valid & exact[left])[:, np.newaxis], candidates, normals)
-    normals = _rotate_rows(normals, tangents, angles)
+    normals = rotate_about(normals, tangents, angles)
     binormals = _cross_rows(tangents, normals)
     frames[:] = np.stack([tangents, normals, binormals], axis=1)
     quaternions[:] = matrix_quaternions(np.swapaxes(frames, 1, 2) @ body.T)

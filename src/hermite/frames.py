@@ -44,7 +44,7 @@ import numpy.typing as npt
 
 from hermite import _frames_kernels, _frames_reference
 from hermite._arclength_reference import unpack
-from hermite._frames_reference import double_reflection
+from hermite._frames_reference import double_reflection, perpendicular, rotate_about
 from hermite._validation import (
     FloatArray,
     as_float_array,
@@ -80,21 +80,10 @@ def _unit(vector: npt.ArrayLike, name: str) -> FloatArray:
     return unit_rows(array, name)
 
 
-def _perpendicular(vector: FloatArray, tangent: FloatArray) -> FloatArray:
-    """``vector`` made perpendicular to unit ``tangent`` and unit, rows of shape (..., 3)."""
-    rest = vector - np.sum(vector * tangent, axis=-1, keepdims=True) * tangent
-    # twice: when vector is nearly along the tangent, one pass leaves an error of
-    # eps / |rest| along it; the second removes that
-    rest = rest - np.sum(rest * tangent, axis=-1, keepdims=True) * tangent
-    norm = np.linalg.norm(rest, axis=-1, keepdims=True)
-    result: FloatArray = rest / np.where(norm > 0.0, norm, 1.0)
-    return result
-
-
 def _any_perpendicular(tangent: FloatArray) -> FloatArray:
     """A unit vector perpendicular to the unit 3-vector ``tangent``."""
     helper = np.eye(3)[int(np.argmin(np.abs(tangent)))]
-    return _perpendicular(helper, tangent)
+    return perpendicular(helper, tangent)
 
 
 class FrameTable:
@@ -246,10 +235,10 @@ class FrameTable:
             curvature = self._table.sample_by_distance(d, nu=2)
             size = np.linalg.norm(curvature, axis=-1)
             threshold = self._curvature_threshold or 0.0
-            return _perpendicular(curvature, tangents), size > threshold
+            return perpendicular(curvature, tangents), size > threshold
         if self._mode == "up_vector":
             across = np.linalg.norm(np.cross(tangents, self._up), axis=-1)
-            return _perpendicular(np.broadcast_to(self._up, tangents.shape), tangents), (
+            return perpendicular(np.broadcast_to(self._up, tangents.shape), tangents), (
                 across > _PARALLEL
             )
         return np.zeros_like(tangents), np.zeros(d.shape, dtype=bool)
@@ -279,7 +268,7 @@ class FrameTable:
         tangents = table.sample_by_distance(distances, nu=1)
         candidates, valid = self._candidates(distances, tangents)
         if not valid[0]:  # the start: world up made perpendicular to the tangent
-            start = _perpendicular(self._up, tangents[0])
+            start = perpendicular(self._up, tangents[0])
             if np.linalg.norm(np.cross(tangents[0], self._up)) <= _PARALLEL:
                 start = _any_perpendicular(tangents[0])
             candidates[0] = start
@@ -292,7 +281,7 @@ class FrameTable:
             _blend_carried_runs(distances, positions, tangents, normals, valid, self._closed)
         # the turn about the tangent from a node's carried normal to the next node's normal:
         # zero for rotation-minimizing frames, interpolated across each step by queries
-        arriving = _perpendicular(
+        arriving = perpendicular(
             double_reflection(
                 positions[:-1], tangents[:-1], normals[:-1], positions[1:], tangents[1:]
             ),
@@ -442,13 +431,6 @@ def _signed_angle(a: FloatArray, b: FloatArray, axis: FloatArray) -> FloatArray:
     return result
 
 
-def _rotate_about(normal: FloatArray, tangent: FloatArray, angle: FloatArray) -> FloatArray:
-    """Rotate ``normal`` (perpendicular to unit ``tangent``) by ``angle`` about the tangent."""
-    angle = np.asarray(angle)[..., np.newaxis]
-    result: FloatArray = np.cos(angle) * normal + np.sin(angle) * np.cross(tangent, normal)
-    return result
-
-
 def _blend_carried_runs(
     distances: FloatArray,
     positions: FloatArray,
@@ -476,7 +458,7 @@ def _blend_carried_runs(
     ):
         start = distances[first - 1]
         if last + 1 < normals.shape[0]:  # meet the next node's rule normal
-            arriving = _perpendicular(
+            arriving = perpendicular(
                 double_reflection(
                     positions[last], tangents[last], normals[last], positions[last + 1],
                     tangents[last + 1],
@@ -491,7 +473,7 @@ def _blend_carried_runs(
         else:  # an open end: nothing to meet
             continue
         weights = (distances[first : last + 1] - start) / (end - start)
-        normals[first : last + 1] = _rotate_about(
+        normals[first : last + 1] = rotate_about(
             normals[first : last + 1], tangents[first : last + 1], turn * weights
         )
 
