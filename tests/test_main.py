@@ -20,3 +20,18 @@ def test_main_prints_points_on_the_path():
     np.testing.assert_allclose(rows[0, 1:], [0.0, 0.0, 0.0], atol=5e-5)
     np.testing.assert_allclose(rows[-1, 1:], [0.0, 0.0, 0.0], atol=5e-5)
     np.testing.assert_allclose(rows[4, 1:], [4.0, 1.0, 0.5], atol=5e-5)
+
+
+def test_readme_example_runs():
+    """The README's Python example, as written, runs and gives the shapes its comments say."""
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).parent.parent / "README.md").read_text(encoding="utf-8")
+    (example,) = re.findall(r"```python\n(.*?)```", readme, flags=re.DOTALL)
+    namespace: dict[str, object] = {}
+    exec(compile(example, "README.md", "exec"), namespace)
+    assert namespace["points"].shape == (9, 2)
+    assert namespace["evenly"].shape == (100, 2)
+    assert namespace["orientation"].shape == (4,)
+    assert 0.0 <= float(namespace["nearest"]) <= namespace["track"].length
