@@ -241,3 +241,42 @@ def test_demo_without_a_display_writes_files(tmp_path, monkeypatch, capsys):
     assert "no display" in capsys.readouterr().out
     assert (tmp_path / "hermite-demo" / "explainer.png").is_file()
     plt.close("all")
+
+
+def test_with_a_display_the_programs_open_windows(monkeypatch):
+    import hermite.demo
+
+    shown = []
+    monkeypatch.setattr(hermite.demo, "has_display", lambda: True)
+
+    def show():  # what a window does first: draw (which starts an animation)
+        plt.gcf().canvas.draw()
+        shown.append(plt.gcf())
+
+    monkeypatch.setattr(plt, "show", show)
+    main(["demo"])
+    main(["car", "--frames", "3"])
+    assert len(shown) == 2
+    plt.close("all")
+
+
+def test_has_display_reads_the_backend_and_the_environment(monkeypatch):
+    import hermite.demo
+
+    assert not hermite.demo.has_display()  # the tests run on Agg
+    monkeypatch.setattr(hermite.demo.mpl, "get_backend", lambda: "QtAgg")
+    monkeypatch.setattr(hermite.demo.sys, "platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert not hermite.demo.has_display()
+    monkeypatch.setenv("DISPLAY", ":0")
+    assert hermite.demo.has_display()
+    monkeypatch.setattr(hermite.demo.sys, "platform", "darwin")
+    assert hermite.demo.has_display()
+
+
+def test_car_command_refuses_bad_numbers():
+    with pytest.raises(SystemExit):
+        main(["car", "--frames", "0"])
+    with pytest.raises(SystemExit):
+        main(["car", "--speed", "-2"])
