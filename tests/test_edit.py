@@ -107,7 +107,7 @@ def test_a_uniform_interior_move_recomputes_four_segments():
     assert inserted.changed_segments == range(8, 12)
     removed = path.remove(10)
     assert removed.changed_segments == range(8, 11)
-    # near an end the natural-looking extrapolated ends reach one knot further
+    # at an end the range stops at the first segment
     assert path.move(1, [1.0, 2.0]).changed_segments == range(0, 3)
 
 

@@ -32,7 +32,6 @@ import inspect
 import itertools
 import math
 import threading
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Literal
 
 import numpy as np
@@ -761,15 +760,12 @@ def _build_certified(
     if workers <= 1:
         return _kernels.build_certified(coefficients, tolerance)
     bounds = np.linspace(0, n_segments, workers + 1).astype(int)
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        pieces = list(
-            pool.map(
-                lambda lo_hi: _kernels.build_certified(
-                    coefficients[lo_hi[0] : lo_hi[1]], tolerance
-                ),
-                itertools.pairwise(bounds),
-            )
+    pieces = list(
+        _threads.pool().map(
+            lambda lo_hi: _kernels.build_certified(coefficients[lo_hi[0] : lo_hi[1]], tolerance),
+            itertools.pairwise(bounds),
         )
+    )
     u_parts, s_parts = [np.zeros(1)], [np.zeros(1)]
     for start, (u_nodes, s_nodes, _, _) in zip(bounds[:-1], pieces, strict=True):
         u_parts.append(u_nodes[1:] + start)

@@ -35,6 +35,7 @@ import numpy as np
 
 from hermite.arclength import ArcLengthTable
 from hermite.basis import hermite_basis
+from hermite.closest import closest_parameter
 from hermite.spline import HermiteSpline
 
 if TYPE_CHECKING:
@@ -442,8 +443,7 @@ class Explainer:
         Its tangent is the uniform Catmull-Rom one, half the chord between its new neighbours
         (one-sided at an end). Returns the new point's index.
         """
-        u = np.linspace(0.0, self.n_segments, _CURVE_SAMPLES * self.n_segments + 1)
-        nearest = u[np.argmin(np.sum((self.spline(u) - where) ** 2, axis=1))]
+        nearest = float(closest_parameter(self.spline, where))
         segment = min(int(nearest), self.n_segments - 1)
         index = segment + 1
         self.points = np.insert(self.points, index, where, axis=0)

@@ -168,10 +168,8 @@ class EditablePath:
             low -= 1
         while high < n - 1 and np.all(points[high + 1] == points[high]):
             high += 1
-        if not closed and low <= 1:  # a natural start depends on the second tangent
-            low = 0
-        if not closed and high >= n - 2:
-            high = n - 1
+        # segments low - 1 .. high use those tangents (a natural end's tangent, which depends on
+        # its neighbour's, lies in that range whenever the neighbour's does)
         first, stop = max(low - 1, 0), min(high + 1, n_segments)
         if closed and (low - 1 < 0 or high + 1 > n_segments or stop - first >= n_segments):
             first, stop = 0, n_segments  # near the seam of a loop: rebuild it whole
