@@ -9,11 +9,20 @@ os.environ["MPLBACKEND"] = "Agg"
 
 from hypothesis import HealthCheck, settings
 
-# "ci" is sized for the 2-core CI machine; "thorough" is for local runs before a release.
+# The everyday command and CI must not pass or fail by luck: "dev" (default) and "ci" draw the
+# same examples every run (derandomize) and keep no example database, so a fresh clone cannot
+# replay another run's failures or depend on its own history. "thorough" explores at random and
+# saves what it finds in .hypothesis/; each failure it finds becomes an @example or a regression
+# test.
 settings.register_profile(
-    "ci", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    "ci",
+    max_examples=60,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
 )
-settings.register_profile("dev", max_examples=30, deadline=None)
+settings.register_profile("dev", max_examples=30, deadline=None, derandomize=True, database=None)
 settings.register_profile(
     "thorough", max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )

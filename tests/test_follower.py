@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from hermite import ArcLengthTable, FrameTable, catmull_rom, quaternion
+from hermite import ArcLengthTable, FrameTable, HermiteSpline, catmull_rom, quaternion
 from hermite.follower import DistanceProfile, Follower
 
 UNEVEN = [[0.0, 0.0], [0.3, 0.1], [4.0, 0.5], [4.5, 3.0], [4.6, 3.1], [9.0, 6.0]]
@@ -264,3 +266,60 @@ def test_bad_arguments_are_refused_by_name():
         DistanceProfile([0.0, 1.0], [0.0, 1.0], easing="bouncy")
     with pytest.raises(ValueError, match="`distances` must be finite"):
         DistanceProfile([0.0, 1.0], [0.0, np.inf])
+
+
+# -- stored distances stay on the path for every input (issue 11: the flaky fuzz case) ---------
+
+EDGE_DISTANCES = [-5e-324, 5e-324, -0.0, 0.0, -1e-300, -1e-13, 1e-13]
+
+
+def _nudged(length):
+    """Distances at and a few ulps either side of both ends."""
+    near_end = [float(np.nextafter(length, sign * np.inf)) for sign in (-1.0, 1.0)]
+    beyond = [length + k * float(np.spacing(length)) for k in (2, 3, -2)]
+    return [length, *near_end, *beyond]
+
+
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("mode", ["once", "loop", "ping_pong"])
+def test_every_stored_distance_stays_in_range(mode, closed):
+    spline = (
+        catmull_rom([[0.0, 0.0], [3.0, 1.0], [4.0, 5.0]], closed=True)
+        if closed
+        else HermiteSpline([[0.0], [1000.0]], [[1000.0], [1000.0]])
+    )
+    table = ArcLengthTable(spline)
+    length = table.length
+    starts = EDGE_DISTANCES + _nudged(length) + [-length, 2 * length, -3.5 * length, 1e20, -1e20]
+    for start in starts:
+        for speed in (0.0, 1.0, -1.0, 5e-324, -5e-324, 1e6):
+            follower = Follower(table, speed=speed, distance=start, mode=mode)
+            assert 0.0 <= follower.distance <= length, (start, speed)
+            assert math.copysign(1.0, follower.distance) == 1.0, (start, speed)  # no -0.0
+            for dt in (0.0, 5e-324, 1e-3, 0.7, 1e15):
+                follower.step(dt)
+                assert 0.0 <= follower.distance <= length, (start, speed, dt)
+
+
+def test_the_subnormal_ping_pong_case_from_the_fuzz_suite():
+    table = ArcLengthTable(HermiteSpline([[0.0], [1000.0]], [[1000.0], [1000.0]]))
+    follower = Follower(table, distance=-5e-324, mode="ping_pong")
+    follower.step(0.0)
+    assert follower.distance == 0.0
+
+
+@pytest.mark.parametrize("mode", ["loop", "ping_pong"])
+def test_huge_steps_reduce_exactly(mode):
+    """One step of 5e20 on a closed path: the exact remainder, not travelled - laps * length."""
+    from fractions import Fraction
+
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], closed=True))
+    length = table.length
+    follower = Follower(table, speed=5.0, mode=mode)
+    follower.step(1e20)
+    period = Fraction(length) * (1 if mode == "loop" else 2)
+    phase = Fraction(5e20) % period  # 5.0 * 1e20 is exact in float64
+    exact = phase if phase <= Fraction(length) else period - phase
+    assert 0.0 <= follower.distance <= length
+    assert abs(Fraction(follower.distance) - exact) <= 2 * Fraction(float(np.spacing(length)))
+    assert (follower.velocity < 0.0) == (mode == "ping_pong" and phase > Fraction(length))

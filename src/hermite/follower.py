@@ -264,18 +264,28 @@ class Follower:
         self.finished = False
 
     def _fold(self, travelled: float) -> tuple[float, bool, bool]:
-        """A distance beyond the ends put back on the path: (distance, turned back, stopped)."""
+        """A distance beyond the ends put back on the path: (distance, turned back, stopped).
+
+        The result lies in ``[0, length]`` for every finite input, subnormals and values an ulp
+        outside included, and ``-0.0`` becomes ``0.0``. Loops and ping-pong reduce by the exact
+        remainder (``math.fmod``) on the period (``length``, or ``2 * length`` there and back),
+        not by ``travelled - laps * length``, which loses everything for huge distances.
+        """
         length = self._length
         if 0.0 <= travelled <= length:
-            return travelled, False, False
-        if self._mode == "loop":
-            return travelled % length, False, False
+            return travelled + 0.0, False, False
         if self._mode == "once":
             return min(max(travelled, 0.0), length), False, True
-        laps = math.floor(travelled / length)  # ping-pong: odd laps run backwards
-        if laps % 2 == 0:
-            return travelled - laps * length, False, False
-        return (laps + 1) * length - travelled, True, False
+        period = length if self._mode == "loop" else 2.0 * length
+        phase = math.fmod(travelled, period) + 0.0  # exact, in (-period, period); no -0.0
+        if phase < 0.0:
+            phase += period  # rounds to `period` when phase is a few ulps below 0
+        if phase >= period:
+            phase = 0.0
+        if self._mode == "loop" or phase <= length:
+            return phase, False, False
+        # ping-pong on the way back: exact (Sterbenz), since length < phase < 2 * length
+        return period - phase, True, False
 
     def _advance(self, dt: float) -> float:
         """Distance covered in ``dt`` at the current velocity, accelerating towards the target."""
@@ -322,10 +332,11 @@ class Follower:
         elif self._mode == "once":
             self.finished = elapsed >= duration
             elapsed = min(elapsed, duration)
-        else:  # ping-pong: the profile's time runs forth and back
-            laps = math.floor(elapsed / duration)
-            backwards = laps % 2 == 1
-            elapsed = (laps + 1) * duration - elapsed if backwards else elapsed - laps * duration
+        else:  # ping-pong: the profile's time runs forth and back (exact remainder, as _fold)
+            elapsed = math.fmod(elapsed, 2.0 * duration)
+            backwards = elapsed > duration
+            if backwards:
+                elapsed = 2.0 * duration - elapsed
         moment = profile.start + elapsed
         along = float(profile(moment))
         self.velocity = float(profile.speed(moment)) * (-1.0 if backwards else 1.0)
