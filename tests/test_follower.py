@@ -313,7 +313,9 @@ def test_huge_steps_reduce_exactly(mode):
     """One step of 5e20 on a closed path: the exact remainder, not travelled - laps * length."""
     from fractions import Fraction
 
-    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], closed=True))
+    table = ArcLengthTable(
+        catmull_rom([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], closed=True)
+    )
     length = table.length
     follower = Follower(table, speed=5.0, mode=mode)
     follower.step(1e20)

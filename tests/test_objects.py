@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import pickle
+import pkgutil
 import shutil
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
+from numba.core.dispatcher import Dispatcher
 
 import hermite
 from hermite import ArcLengthTable, FrameTable, HermiteSpline, catmull_rom
@@ -102,8 +106,92 @@ def test_eight_threads_share_one_table(options):
             np.testing.assert_array_equal(got, want)
 
 
-def test_warm_up_runs():
-    hermite.warm_up()
+# Which kernels warm_up() runs, measured with the JIT off (kernels are plain Python functions
+# there, so a trace sees every call, also kernel to kernel), in a child process either way.
+# "entries" are the kernels called from the Python layer rather than from another kernel.
+_TRACE_WARM_UP = """
+import inspect, json, pkgutil, sys
+import hermite
+kernels = {}
+for info in pkgutil.iter_modules(hermite.__path__):
+    if info.name.startswith("_") and info.name.endswith("_kernels"):
+        module = __import__(f"hermite.{info.name}", fromlist=["_"])
+        for name, function in vars(module).items():
+            if inspect.isfunction(function) and function.__module__ == module.__name__:
+                kernels[function.__code__] = f"{info.name}.{name}"
+ran, entries = set(), set()
+def trace(frame, event, arg):
+    if frame.f_code in kernels:
+        ran.add(kernels[frame.f_code])
+        if frame.f_back.f_code not in kernels:
+            entries.add(kernels[frame.f_code])
+sys.settrace(trace)
+result = hermite.warm_up()
+sys.settrace(None)
+print(json.dumps([repr(result), sorted(kernels.values()), sorted(ran), sorted(entries)]))
+"""
+
+# Kernels warm_up() does not need: buffer growth in certified table builds, which the tiny
+# warm-up curve never outgrows (and whose compiled code import has already loaded).
+_NOT_WARMED = {"_arclength_kernels._grow", "_arclength_kernels._grow_rows"}
+
+
+@pytest.fixture(scope="module")
+def warm_up_trace():
+    env = os.environ | {"NUMBA_DISABLE_JIT": "1"}
+    completed = subprocess.run(
+        [sys.executable, "-c", _TRACE_WARM_UP], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert completed.returncode == 0, completed.stderr
+    result, kernels, ran, entries = json.loads(completed.stdout)
+    return result, set(kernels), set(ran), set(entries)
+
+
+def _kernel_dispatchers():
+    """The compiled kernels of this process by "module.name" (none with NUMBA_DISABLE_JIT=1)."""
+    found = {}
+    for info in pkgutil.iter_modules(hermite.__path__):
+        if info.name.startswith("_") and info.name.endswith("_kernels"):
+            module = importlib.import_module(f"hermite.{info.name}")
+            for name, value in vars(module).items():
+                if isinstance(value, Dispatcher) and value.py_func.__module__ == module.__name__:
+                    found[f"{info.name}.{name}"] = value
+    return found
+
+
+def test_warm_up_runs_every_kernel(warm_up_trace):
+    result, kernels, ran, entries = warm_up_trace
+    assert result == "None"
+    assert len(kernels) > 30  # the four kernel modules were found
+    assert entries <= ran <= kernels
+    assert kernels >= _NOT_WARMED  # the exceptions still name real kernels
+    missing = kernels - ran - _NOT_WARMED - {"_spline_kernels.spline_evaluate"}
+    assert not missing, f"warm_up() never runs {sorted(missing)}"
+    assert not ran & _NOT_WARMED  # if warm_up() starts running one, drop it from the list
+
+
+def test_warm_up_evaluates_splines(warm_up_trace):
+    _, _, ran, _ = warm_up_trace
+    assert "_spline_kernels.spline_evaluate" in ran
+
+
+def test_warm_up_compiles_nothing_new(warm_up_trace):
+    # Import compiles (or loads) every kernel the Python layer calls, from explicit signatures;
+    # kernels called only by kernels are compiled into their callers. So warm_up() finds every
+    # entry compiled and compiles nothing, and neither does the first real call.
+    _, kernels, _, entries = warm_up_trace
+    dispatchers = _kernel_dispatchers()
+    if numba.config.DISABLE_JIT:  # plain Python functions: nothing to compile
+        assert dispatchers == {}
+        assert hermite.warm_up() is None
+        return
+    assert set(dispatchers) == kernels
+    before = {name: list(kernel.nopython_signatures) for name, kernel in dispatchers.items()}
+    assert hermite.warm_up() is None
+    for name in sorted(entries):
+        assert before[name], f"{name} was not compiled at import"
+    for name, kernel in dispatchers.items():
+        assert kernel.nopython_signatures == before[name], f"warm_up() compiled {name}"
 
 
 def test_imports_and_computes_where_no_numba_cache_is_writable(tmp_path):

@@ -9,7 +9,7 @@ entry is a sum of at most four products and carries an error of a few ulp (~1e-1
 two independent computations of the same rotation therefore use 1e-12: three orders of magnitude
 of headroom for rounding, while any convention error (order of the product, sign of the vector
 part, passive instead of active rotation) is O(1). Identities that involve only one or two
-roundings of O(1) values (unit norm after normalising, t = 1 of slerp) use a few ulp (1e-15).
+roundings of O(1) values (unit norm after normalising) use a few ulp (1e-15).
 """
 
 from __future__ import annotations
@@ -697,6 +697,11 @@ def test_slerp_endpoints(q0, q1, scale):
     np.testing.assert_array_equal(quat.slerp(q0, q1, 0.0), quat.normalize(q0))
     end = quat.slerp(q0, scale * q1, 1.0)
     assert_same_rotation(end, q1, atol=2 * ULP_TOL)
+    unit = quat.normalize(scale * q1)
+    if abs(np.dot(q0, q1)) > 1e-6:  # away from half turns, the shorter arc gives the sign
+        np.testing.assert_array_equal(end, np.sign(np.dot(q0, q1)) * unit)  # bitwise
+    else:
+        assert np.array_equal(end, unit) or np.array_equal(end, -unit)
 
 
 def test_slerp_endpoint_in_a_stack_of_t_is_exact():
@@ -705,7 +710,7 @@ def test_slerp_endpoint_in_a_stack_of_t_is_exact():
     got = quat.slerp(q0, q1, [0.0, 0.5, 0.0, 1.0])
     np.testing.assert_array_equal(got[0], quat.normalize(q0))
     np.testing.assert_array_equal(got[2], quat.normalize(q0))
-    assert_same_rotation(got[3], q1, atol=2 * ULP_TOL)
+    np.testing.assert_array_equal(got[3], np.sign(np.dot(q0, q1)) * quat.normalize(q1))
 
 
 def test_slerp_half_way_example():
@@ -800,6 +805,112 @@ def test_slerp_zero_quaternion_names_argument():
         quat.slerp(ONE, np.zeros(4), 0.5)
 
 
+# Half turns: r = q0* q1 with w == 0, where both arcs are equally short. slerp's tie rule (its
+# Notes) makes the choice from r alone, so it survives rounding and left multiplication.
+HALF_TURN_AXES = [
+    EX,
+    EY,
+    EZ,
+    -EX,
+    -EY,
+    -EZ,
+    np.array([1.0, -1.0, 0.0]) / np.sqrt(2.0),  # equal magnitudes, opposite signs
+    np.array([0.0, -1.0, 1.0]) / np.sqrt(2.0),
+    np.array([-1.0, 1.0, -1.0]) / np.sqrt(3.0),
+]
+
+
+def _half_turn_cases(rng, n):
+    """Random q0, exact-by-hand half turns q1 = q0 (0, axis), random left factors p and t."""
+    q0 = random_unit_quaternions(rng, (n,))
+    axes = rng.standard_normal((n, 3))
+    axes /= np.linalg.norm(axes, axis=-1, keepdims=True)
+    axes[: len(HALF_TURN_AXES)] = HALF_TURN_AXES
+    half_turns = np.concatenate([np.zeros((n, 1)), axes], axis=-1)
+    q1 = quat.multiply(q0, half_turns)
+    p = random_unit_quaternions(rng, (n,))
+    t = rng.uniform(0.05, 0.95, n)  # away from the ends, where both arcs meet
+    return q0, q1, p, t
+
+
+def test_slerp_half_turn_is_left_invariant():
+    # slerp(p q0, p q1, t) = p slerp(q0, q1, t). Before the tie rule the arc followed the sign of
+    # w at rounding level, and 230 of these 600 cases turned the other way round (an O(1) error).
+    rng = np.random.default_rng(20240611)
+    q0, q1, p, t = _half_turn_cases(rng, 600)
+    moved = quat.slerp(quat.multiply(p, q0), quat.multiply(p, q1), t)
+    expected = quat.multiply(p, quat.slerp(q0, q1, t))
+    np.testing.assert_allclose(moved, expected, rtol=0, atol=TOL)
+
+
+def test_slerp_half_turn_ignores_the_sign_of_q1():
+    # q1 and -q1 are one rotation: r and -r give the same decision, so the same path, bitwise
+    rng = np.random.default_rng(20240612)
+    q0, q1, _, t = _half_turn_cases(rng, 200)
+    np.testing.assert_array_equal(quat.slerp(q0, -q1, t), quat.slerp(q0, q1, t))
+
+
+def test_slerp_half_turn_stays_on_the_half_turn_great_circle():
+    # either arc of a half turn moves at constant speed: t pi from q0 and (1 - t) pi to q1
+    rng = np.random.default_rng(20240613)
+    q0, q1, _, t = _half_turn_cases(rng, 200)
+    got = quat.slerp(q0, q1, t)
+    np.testing.assert_allclose(rotation_distance(q0, got), t * np.pi, rtol=0, atol=TOL)
+    np.testing.assert_allclose(rotation_distance(got, q1), (1 - t) * np.pi, rtol=0, atol=TOL)
+
+
+@pytest.mark.parametrize(
+    ("q1", "axis"),
+    [
+        (QK, EZ),
+        (-QK, EZ),  # w == 0: the arc about +z, whichever sign q1 has
+        ([1e-16, 0.0, 0.0, -1.0], EZ),  # w > 0 at rounding level is a tie too (the old rule: -z)
+        ([-1e-16, 0.0, 0.0, 1.0], EZ),
+        ([0.0, -1e-17, 0.0, -1.0], EZ),  # x at rounding level does not count as first nonzero
+        ([0.0, -0.6, 0.8, 0.0], [0.6, -0.8, 0.0]),  # first clear component, x, made positive
+        ([0.0, 0.0, -0.6, 0.8], [0.0, 0.6, -0.8]),
+        (-QI, EX),
+        ([2e-14, 0.0, 0.0, -1.0], -EZ),  # beyond the tie: the shorter arc, here about -z
+    ],
+)
+def test_slerp_half_turn_tie_rule(q1, axis):
+    # from the identity the relative rotation is q1 itself; the tie rule picks the sign of r
+    # whose first component above 64 eps in (x, y, z) is positive, i.e. the turn about `axis`
+    q1, axis = np.asarray(q1, dtype=np.float64), np.asarray(axis, dtype=np.float64)
+    sign = np.sign(np.dot(axis, q1[1:]))  # the representative of q1 turning about +axis
+    angle = 2.0 * np.arctan2(np.linalg.norm(q1[1:]), sign * q1[0])  # pi up to |w|
+    t = np.array([0.25, 0.5, 0.75])
+    got = quat.slerp(ONE, q1, t)
+    expected = quat.from_axis_angle(axis / np.linalg.norm(axis), t * angle)
+    np.testing.assert_allclose(got, expected, rtol=0, atol=ULP_TOL)
+
+
+def test_slerp_start_is_the_normalised_q0_not_the_input():
+    # a q0 one ulp-level scaling off unit length: t = 0 returns normalize(q0), bitwise, which
+    # differs from the input in the last bits; the promise is about the normalised value
+    rng = np.random.default_rng(20240614)
+    q0, q1 = random_unit_quaternions(rng, (2,))
+    q0 = (1.0 + 4 * EPS) * quat.normalize(q0)
+    start = quat.slerp(q0, q1, 0.0)
+    assert not np.array_equal(start, q0)
+    np.testing.assert_array_equal(start, quat.normalize(q0))
+    tiny = np.array([1.0, 1e-9, 0.0, 0.0])  # norm 1 + 5e-19, which rounds to 1
+    np.testing.assert_array_equal(quat.slerp(tiny, q1, 0.0), quat.normalize(tiny))
+
+
+def test_slerp_end_is_the_normalised_q1_with_the_arrival_sign():
+    # t = 1 returns normalize(q1) bitwise, negated when the shorter arc leads to -q1 (q0.q1 < 0)
+    rng = np.random.default_rng(20240615)
+    q0, q1 = random_unit_quaternions(rng, (2,))
+    q1 = (1.0 + 4 * EPS) * q1
+    for sign in (1.0, -1.0):
+        end = quat.slerp(q0, sign * q1, 1.0)
+        arrival = 1.0 if np.dot(q0, sign * q1) > 0.0 else -1.0
+        np.testing.assert_array_equal(end, arrival * quat.normalize(sign * q1))
+    # at a half turn the tie rule decides: from the identity to -k the arc about +z ends at +k
+    np.testing.assert_array_equal(quat.slerp(ONE, -QK, 1.0), QK)
+
+
 # -- scipy conversions -------------------------------------------------------------------------
 
 
@@ -890,12 +1001,28 @@ def test_inputs_are_never_modified(name):
         np.testing.assert_array_equal(value, copies[key], err_msg=f"{name} modified {key}")
 
 
+def _as_arrays(result):
+    """The float arrays a call returns: the result, the pair from to_axis_angle, or scipy's."""
+    if isinstance(result, Rotation):
+        return [scipy_quat(result)]
+    return list(result) if isinstance(result, tuple) else [result]
+
+
 @pytest.mark.parametrize("name", sorted(CALLS))
 def test_read_only_inputs_accepted(name):
     arguments = _arguments()
     for value in arguments.values():
         value.flags.writeable = False
-    CALLS[name](arguments)
+    got = _as_arrays(CALLS[name](arguments))
+    expected = _as_arrays(CALLS[name]({key: value.copy() for key, value in arguments.items()}))
+    assert len(got) == len(expected)
+    for array, reference in zip(got, expected, strict=True):
+        assert isinstance(array, np.ndarray)
+        assert array.dtype == np.float64
+        assert array.shape == reference.shape
+        assert array.flags.writeable  # a fresh result, not a view of a read-only input
+        np.testing.assert_array_equal(array, reference)  # as from writeable copies, and
+        assert array.tobytes() == reference.tobytes()  # bitwise (signs of zeros too)
 
 
 def test_outputs_do_not_alias_inputs():

@@ -486,13 +486,40 @@ def test_ppoly_agrees(closed, broken, data):
     ppoly = spline.to_ppoly()
     n = spline.n_segments
     np.testing.assert_array_equal(ppoly.x, np.arange(n + 1))
-    assert ppoly.c.shape == (4, n, spline.dim)
+    # a 1-D spline gives a scalar-valued PPoly (so roots() works), others one axis per dim
+    assert ppoly.c.shape == ((4, n) if spline.dim == 1 else (4, n, spline.dim))
     u = grid(n)
     if closed:  # periodic: dyadic parameters outside the domain wrap exactly
         u = np.concatenate([u, u - n, u + 2 * n, [-0.375, n + 0.625]])
     tol = 1e-12 * data_scale(points, tangents)
     for nu in range(4):
-        np.testing.assert_allclose(ppoly(u, nu), spline(u, nu=nu), rtol=0, atol=tol)
+        values = ppoly(u, nu).reshape(u.size, spline.dim)
+        np.testing.assert_allclose(values, spline(u, nu=nu), rtol=0, atol=tol)
+
+
+def test_ppoly_of_a_1d_spline_is_scalar_valued_and_finds_roots():
+    # s(u) = u^3 - 3u^2 + 2u on one segment has roots 0, 1, 2 on [0, 2] (Hermite data from it)
+    cubic = np.polynomial.Polynomial([0.0, 2.0, -3.0, 1.0])
+    slope = cubic.deriv()
+    spline = HermiteSpline([[cubic(0.0)], [cubic(1.0)], [cubic(2.0)]],
+                           [[slope(0.0)], [slope(1.0)], [slope(2.0)]])  # fmt: skip
+    ppoly = spline.to_ppoly()
+    assert ppoly.c.shape == (4, 2)
+    roots = ppoly.roots()
+    assert roots.dtype == np.float64
+    np.testing.assert_allclose(np.unique(roots.round(12)), [0.0, 1.0, 2.0], rtol=0, atol=1e-12)
+    crossings = ppoly.solve(0.375, extrapolate=False)  # (u - 0.5)(u^2 - 2.5u + 0.75) = 0
+    np.testing.assert_allclose(crossings, [(2.5 - np.sqrt(3.25)) / 2, 0.5], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_zero_tangents_give_exactly_zero_derivatives_at_their_knots(closed):
+    points = np.array([[0.0, 0.0, 0.0], [1.0, 0.2, 0.0], [2.3, 1.1, 0.4], [0.7, 2.9, 1.3]])
+    tangents = np.array([[0.0, 0.0, 0.0], [0.9, 0.4, 0.1], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    spline = HermiteSpline(points, tangents, closed=closed)
+    knots = np.arange(points.shape[0]) + 0.0  # closed: u = 3 starts the closing segment
+    np.testing.assert_array_equal(spline(knots, nu=1)[[0, 2, 3]], 0.0)
+    np.testing.assert_array_equal(spline(knots), points)
 
 
 def test_ppoly_extrapolation_modes():

@@ -26,6 +26,12 @@ def random_case(seed):
     return coefficients, u
 
 
+def end_of(coefficients):
+    """The last knot's point and tangent (2, dim), as the spline passes them to the kernels."""
+    last = coefficients[-1]
+    return np.ascontiguousarray([last.sum(axis=0), last[1] + 2 * last[2] + 3 * last[3]])
+
+
 def descending_polyval_reference(coefficients, u, nu, periodic):
     """First principles: wrap, locate by floor, evaluate the segment's derivative by polyval."""
     n_segments = coefficients.shape[0]
@@ -45,8 +51,8 @@ def descending_polyval_reference(coefficients, u, nu, periodic):
 @pytest.mark.parametrize("periodic", [False, True])
 def test_kernel_matches_reference(seed, nu, periodic):
     coefficients, u = random_case(seed)
-    fast = kernels.spline_evaluate(coefficients, u, nu, periodic)
-    slow = reference.spline_evaluate(coefficients, u, nu, periodic)
+    fast = kernels.spline_evaluate(coefficients, end_of(coefficients), u, nu, periodic)
+    slow = reference.spline_evaluate(coefficients, end_of(coefficients), u, nu, periodic)
     assert fast.shape == slow.shape == (u.shape[0], coefficients.shape[2])
     assert fast.dtype == np.float64
     scale = float(np.abs(slow).max())
@@ -63,18 +69,22 @@ def test_kernel_matches_reference(seed, nu, periodic):
 def test_kernel_accepts_read_only_inputs_and_does_not_modify_them(periodic):
     coefficients, u = random_case(42)
     coefficients_copy, u_copy = coefficients.copy(), u.copy()
+    end = end_of(coefficients)
+    end.flags.writeable = False
     coefficients.flags.writeable = False
     u.flags.writeable = False
-    fast = kernels.spline_evaluate(coefficients, u, 1, periodic)
+    fast = kernels.spline_evaluate(coefficients, end, u, 1, periodic)
     np.testing.assert_array_equal(coefficients, coefficients_copy)
     np.testing.assert_array_equal(u, u_copy)
-    slow = reference.spline_evaluate(coefficients_copy, u_copy, 1, periodic)
+    slow = reference.spline_evaluate(
+        coefficients_copy, end_of(coefficients_copy), u_copy, 1, periodic
+    )
     np.testing.assert_allclose(fast, slow, rtol=1e-13, atol=1e-13 * np.abs(slow).max())
 
 
 def test_kernel_empty_parameters():
     coefficients, _ = random_case(0)
-    out = kernels.spline_evaluate(coefficients, np.zeros(0), 0, False)
+    out = kernels.spline_evaluate(coefficients, end_of(coefficients), np.zeros(0), 0, False)
     assert out.shape == (0, coefficients.shape[2])
 
 
@@ -86,8 +96,8 @@ def test_kernel_matches_reference_for_huge_parameters(u, periodic):
     coefficients = np.ascontiguousarray(coefficients[:, :, :1])
     params = np.array([u])
     with np.errstate(over="ignore", invalid="ignore"):
-        slow = reference.spline_evaluate(coefficients, params, 3, periodic)
-        fast = kernels.spline_evaluate(coefficients, params, 3, periodic)
+        slow = reference.spline_evaluate(coefficients, end_of(coefficients), params, 3, periodic)
+        fast = kernels.spline_evaluate(coefficients, end_of(coefficients), params, 3, periodic)
     # nu = 3 is the constant 6 c3 of the located segment, so this compares segment choice.
     np.testing.assert_allclose(fast, slow, rtol=1e-13)
     index, t = reference.locate_segments(params, coefficients.shape[0], periodic)
@@ -157,3 +167,23 @@ def test_locate_segment_agrees_with_locate_segments(seed, periodic):
         assert index + t == pytest.approx(target, abs=1e-13 * max(1.0, abs(value)))
         if periodic:
             assert 0.0 <= t <= 1.0
+
+
+@pytest.mark.parametrize("module", [kernels, reference])
+@pytest.mark.parametrize("periodic", [False, True])
+def test_the_last_knot_gives_its_own_point_and_tangent_exactly(module, periodic):
+    """Where t == 1 (the end of the last segment) nu = 0, 1 return ``end`` bit for bit."""
+    coefficients, _ = random_case(5)
+    n = coefficients.shape[0]
+    end = np.ascontiguousarray(np.random.default_rng(1).uniform(-1, 1, (2, coefficients.shape[2])))
+    end[1, 0] = 0.0  # as a zero end tangent would be: exactly zero, not a rounded sum
+    u = np.array([float(n)] if not periodic else [-1e-300, -5e-324])  # both land on t == 1
+    for nu in (0, 1):
+        np.testing.assert_array_equal(module.spline_evaluate(coefficients, end, u, nu, periodic),
+                                      np.broadcast_to(end[nu], (u.size, end.shape[1])))  # fmt: skip
+    # second derivatives, and every other parameter, still come from the coefficients
+    inside = np.array([0.0, n - 0.5])
+    np.testing.assert_array_equal(
+        module.spline_evaluate(coefficients, end, inside, 1, periodic),
+        module.spline_evaluate(coefficients, end_of(coefficients), inside, 1, periodic),
+    )

@@ -64,6 +64,8 @@ def warm_up() -> None:
     import numpy as np
 
     path = catmull_rom([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.5]])
+    for nu in (0, 1):
+        path(np.array([0.5, 2.0]), nu=nu)
     for table in (ArcLengthTable(path), ArcLengthTable(path, samples_per_segment=4)):
         for nu in (0, 1, 2):
             table.sample_by_distance(0.5, nu=nu)

@@ -30,6 +30,7 @@ from hermite._arclength_reference import (
     GL_WEIGHTS,
     INTEGRAL_FROM_VALUES,
     MAX_DEPTH,
+    ZERO_SPEED,
 )
 from hermite._arclength_reference import INVERSE_ORDER as _INVERSE_ORDER
 from hermite._arclength_reference import ROUGH_CHORDS as _ROUGH_CHORDS
@@ -512,26 +513,30 @@ def _evaluate_by_distance(
             segment = segment - 1 if segment > 0 else n_segments - 1
             t = 1.0
     squared = 0.0
+    still = True  # P' is zero to rounding
+    flat = True  # and so is P''
     for j in range(dim):
-        c3, c2 = coefficients[segment, 3, j], coefficients[segment, 2, j]
-        first[j] = (3.0 * c3 * t + 2.0 * c2) * t + coefficients[segment, 1, j]
+        c0, c1 = coefficients[segment, 0, j], coefficients[segment, 1, j]
+        c2, c3 = coefficients[segment, 2, j], coefficients[segment, 3, j]
+        first[j] = (3.0 * c3 * t + 2.0 * c2) * t + c1
         second[j] = 6.0 * c3 * t + 2.0 * c2
         squared += first[j] * first[j]
+        rounding = ZERO_SPEED * (abs(c0) + abs(c1) + abs(c2) + abs(c3))
+        still = still and abs(first[j]) <= rounding
+        flat = flat and abs(second[j]) <= rounding
     if nu == 1:
-        if squared == 0.0:  # a cusp or a point: the limit direction is the next derivative
+        if still:  # the one-sided limit of P'/|P'| (the reference explains the rule)
+            sign = -1.0 if (t > 0.5 and not flat) else 1.0
+            squared = 0.0
             for j in range(dim):
-                first[j] = second[j]
+                first[j] = sign * (second[j] if not flat else 6.0 * coefficients[segment, 3, j])
                 squared += first[j] * first[j]
-            if squared == 0.0:
-                for j in range(dim):
-                    first[j] = 6.0 * coefficients[segment, 3, j]
-                    squared += first[j] * first[j]
         norm = math.sqrt(squared)
         for j in range(dim):
             out[row, j] = first[j] / norm if norm > 0.0 else 0.0
         return
     # d2P/ds2 = (P'' - (P''.T) T) / |P'|^2 with T = P' / |P'|: zero where the speed vanishes
-    if squared == 0.0:
+    if still:
         for j in range(dim):
             out[row, j] = 0.0
         return

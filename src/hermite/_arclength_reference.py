@@ -76,6 +76,10 @@ GL_NODES, GL_WEIGHTS = legendre.leggauss(10)
 INVERSE_ORDER = _DEGREE + 1  # Chebyshev coefficients of a certified interval's inverse
 ROUGH_CHORDS = 16  # chords per segment for the rough length behind its error budget
 MAX_DEPTH = 52  # intervals down to 2**-52 of a segment: below that t has no more digits
+# A derivative is zero to rounding where every component is within this multiple of
+# |c0| + |c1| + |c2| + |c3| of its segment: the rounding of the power-basis coefficients
+# (c2 = 3 (P1 - P0) - 2 T0 - T1, ...) and of their Horner sums, a few eps of that each.
+ZERO_SPEED = 64.0 * float(np.finfo(np.float64).eps)
 
 # Header of the packed buffer: counts and scalars, then the offsets of the sections.
 HEADER = 16
@@ -352,17 +356,26 @@ def _by_distance(buffer: FloatArray, u: FloatArray, nu: int) -> FloatArray:
     segment = np.where(point, (segment - 1) % n_segments, segment)
     t = np.where(point, 1.0, t)
     _, first, second = _derivatives(coefficients, segment, t)
-    squared = np.sum(first**2, axis=1, keepdims=True)
+    # zero-speed rule: where P' is zero to rounding, P'/|P'| takes its one-sided limit from
+    # inside the segment. With P^(k) the first derivative that is not zero there, P'(t0 + h)
+    # is about P^(k)(t0) h^(k-1) / (k-1)!, so the limit is the sign of h^(k-1) times P^(k):
+    # -P'' arriving at a zero (taken where t > 1/2: the zeros that matter are a zero
+    # tangent at the segment's end), +P'' leaving one (t <= 1/2), +P''' from either side.
+    rounding = ZERO_SPEED * np.sum(np.abs(coefficients[segment]), axis=1)
+    still = np.all(np.abs(first) <= rounding, axis=1, keepdims=True)
     if nu == 1:
-        third = 6.0 * coefficients[segment, 3]
-        direction = np.where(squared > 0.0, first, second)
-        direction = np.where(np.sum(direction**2, axis=1, keepdims=True) > 0.0, direction, third)
+        flat = np.all(np.abs(second) <= rounding, axis=1, keepdims=True)
+        sign = np.where(t[:, np.newaxis] > 0.5, -1.0, 1.0)
+        limit = np.where(flat, 6.0 * coefficients[segment, 3], sign * second)
+        direction = np.where(still, limit, first)
         norm = np.sqrt(np.sum(direction**2, axis=1, keepdims=True))
         result: FloatArray = np.where(norm > 0.0, direction / np.where(norm > 0, norm, 1), 0.0)
         return result
-    safe = np.where(squared > 0.0, squared, 1.0)
+    squared = np.sum(first**2, axis=1, keepdims=True)
+    moving = ~still & (squared > 0.0)
+    safe = np.where(moving, squared, 1.0)
     dot = np.sum(first * second, axis=1, keepdims=True)
-    curvature: FloatArray = np.where(squared > 0.0, (second - dot / safe * first) / safe, 0.0)
+    curvature: FloatArray = np.where(moving, (second - dot / safe * first) / safe, 0.0)
     return curvature
 
 

@@ -33,15 +33,23 @@ def locate_segment(u: float, n_segments: int, periodic: bool) -> tuple[int, floa
 
 
 @kernel(
-    nb.float64[:, ::1](readonly_array(3), readonly_array(1), nb.int64, nb.boolean),
+    nb.float64[:, ::1](
+        readonly_array(3), readonly_array(2), readonly_array(1), nb.int64, nb.boolean
+    ),
 )
-def spline_evaluate(coefficients: np.ndarray, u: np.ndarray, nu: int, periodic: bool) -> np.ndarray:
+def spline_evaluate(
+    coefficients: np.ndarray, end: np.ndarray, u: np.ndarray, nu: int, periodic: bool
+) -> np.ndarray:
     """Evaluate the ``nu``-th derivative of a piecewise cubic at ``u`` (see the reference)."""
     n_segments = coefficients.shape[0]
     dim = coefficients.shape[2]
     result = np.empty((u.shape[0], dim))
     for q in range(u.shape[0]):
         index, t = locate_segment(u[q], n_segments, periodic)
+        if t == 1.0 and nu <= 1:  # the last knot: its own point and tangent, not a rounded sum
+            for j in range(dim):
+                result[q, j] = end[nu, j]
+            continue
         for j in range(dim):
             value = 0.0
             for k in range(3 - nu, -1, -1):

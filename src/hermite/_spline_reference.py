@@ -34,13 +34,21 @@ def locate_segments(
     return index, u - index
 
 
-def spline_evaluate(coefficients: FloatArray, u: FloatArray, nu: int, periodic: bool) -> FloatArray:
+def spline_evaluate(
+    coefficients: FloatArray, end: FloatArray, u: FloatArray, nu: int, periodic: bool
+) -> FloatArray:
     """Evaluate the ``nu``-th derivative of a piecewise cubic at the parameters ``u``.
 
     Parameters
     ----------
     coefficients : ndarray, shape (n_segments, 4, dim)
         Ascending power-basis coefficients of each segment in its local parameter.
+    end : ndarray, shape (2, dim)
+        The last knot's point and incoming tangent. Where ``t == 1`` (only at the end of the
+        last segment) positions and first derivatives are these, exactly: the power-basis sums
+        ``c0 + c1 + c2 + c3`` and ``c1 + 2 c2 + 3 c3`` are rounded, so a zero end tangent would
+        come out as about 1e-16 instead of 0. (At ``t == 0`` the sums are ``c0`` and ``c1``,
+        the knot's point and tangent exactly.)
     u : ndarray, shape (m,)
         Global parameters.
     nu : int
@@ -54,8 +62,11 @@ def spline_evaluate(coefficients: FloatArray, u: FloatArray, nu: int, periodic: 
     """
     index, t = locate_segments(u, coefficients.shape[0], periodic)
     a = coefficients[index]  # (m, 4, dim)
+    at_end = (t == 1.0)[:, np.newaxis]
     t = t[:, np.newaxis]
     result = np.zeros((u.shape[0], coefficients.shape[2]))
     for k in range(3 - nu, -1, -1):
         result = result * t + FALLING[nu, k] * a[:, k + nu]
+    if nu <= 1:
+        result = np.where(at_end, end[nu], result)
     return result

@@ -525,8 +525,12 @@ class ArcLengthTable:
             Distances along the curve.
         nu : int, default 0
             0 for positions, 1 for the unit tangent ``dP/ds``, 2 for the curvature vector
-            ``d2P/ds2`` (zero where the speed vanishes exactly: a cusp or a zero-length segment,
-            where the unit tangent takes the direction of the first nonzero derivative).
+            ``d2P/ds2``. Where the speed is zero (to rounding: a zero tangent, a cusp, a
+            zero-length segment) the curvature vector is zero and the unit tangent is its
+            one-sided limit from the segment that owns the distance: ``-P''/|P''|`` arriving
+            at the end of a segment (the end of an open curve), ``+P''/|P''|`` leaving the
+            start of one (every other knot), ``P'''/|P'''|`` where ``P''`` vanishes too. So
+            the direction never flips at a zero-speed point.
         out_of_range : {"clamp", "error"}, optional
             Override the table's policy for distances outside an open curve.
 

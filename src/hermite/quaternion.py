@@ -371,34 +371,65 @@ def to_axis_angle(q: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
     return axis, angle
 
 
+# |w| of a unit relative rotation at or below this is a half turn to rounding (see slerp's Notes)
+_HALF_TURN_TIE = 64.0 * float(np.finfo(np.float64).eps)
+
+
 def slerp(q0: npt.ArrayLike, q1: npt.ArrayLike, t: npt.ArrayLike) -> FloatArray:
     """Spherical linear interpolation from ``q0`` (t = 0) to ``q1`` (t = 1), shortest arc.
 
     Parameters
     ----------
     q0, q1 : array_like, shape (..., 4)
-        Unit scalar-first quaternions.
+        Nonzero scalar-first quaternions, normalised here (unit inputs are the usual case).
     t : array_like, shape (...)
         Interpolation parameters; all three broadcast together.
 
     Returns
     -------
     ndarray, shape (..., 4)
-        ``q0`` exactly at t = 0 and ``q1`` (up to sign, on the shorter arc) at t = 1; for
-        nearly equal inputs the small-angle form keeps full precision.
+        Unit quaternions: exactly ``normalize(q0)`` at t = 0, and exactly ``normalize(q1)``
+        or ``-normalize(q1)`` at t = 1, the sign the arc arrives with (``-`` when
+        ``q0 . q1 < 0``, or as the half-turn rule in the Notes decides). For nearly equal inputs
+        the small-angle form keeps full precision.
+
+    Notes
+    -----
+    The path is ``a r**t`` with ``a = normalize(q0)`` and ``r = a* normalize(q1)`` (scalar
+    part ``w``), or ``-r``: the sign with ``w > 0``, the shorter arc. When ``|w| <= 64 eps``
+    the relative rotation is a half turn to rounding, both arcs are equally long, and the
+    sign is instead the one that makes the first of r's ``x, y, z`` with magnitude above
+    ``64 eps`` positive (a unit ``r`` with ``w`` that small has a component near 1).
+
+    The rule reads ``r`` alone, and ``(p q0)* (p q1) = q0* q1`` for unit ``p``, so
+    ``slerp(p q0, p q1, t) = p slerp(q0, q1, t)`` holds at half turns too; negating ``q1``
+    (the same rotation) negates ``r`` and keeps the path. Rounding moves the computed ``r`` by
+    a few eps, which changes the decision only if a true ``|w|`` or ``|x|, |y|, |z|`` lies
+    within rounding of ``64 eps`` itself, never for exact zeros or components of order 1 (a
+    plain "first nonzero component" would flip on the rounding-level x of a turn about y).
+    Invariance under right multiplication, ``slerp(q0 p, q1 p, t) = slerp(q0, q1, t) p``,
+    holds off ties only: it turns the axis of ``r``, and no choice of one of two opposite
+    axes is unchanged by every rotation.
 
     Examples
     --------
     >>> half = slerp(identity(), from_axis_angle([0.0, 0.0, 1.0], np.pi / 2), 0.5)
     >>> np.allclose(half, from_axis_angle([0.0, 0.0, 1.0], np.pi / 4))
     True
+    >>> slerp(identity(), [0.0, 0.0, 0.0, -1.0], 0.5)  # a half turn: the arc about +z
+    array([0.70710678, 0.        , 0.        , 0.70710678])
     """
     a, b = unit_rows(_quaternions(q0, "q0"), "q0"), unit_rows(_quaternions(q1, "q1"), "q1")
     fraction = as_float_array(t, "t")[..., np.newaxis]
     _lead_shape("`q0`, `q1` and `t`", a, b, fraction)
-    # relative rotation r = a* b, flipped onto the short arc; then a r^t via its angle
+    # relative rotation r = a* b, flipped onto the short arc (or by the half-turn rule); then
+    # a r^t via its angle
     relative = multiply(conjugate(a), b)
-    relative = np.where(relative[..., :1] < 0.0, -relative, relative)
+    scalar, vector = relative[..., 0:1], relative[..., 1:]
+    clear = np.abs(vector) > _HALF_TURN_TIE  # never all False when |w| <= the tie
+    first = np.take_along_axis(vector, np.argmax(clear, axis=-1)[..., np.newaxis], -1)
+    flip = np.where(np.abs(scalar) <= _HALF_TURN_TIE, first < 0.0, scalar < 0.0)
+    relative = np.where(flip, -relative, relative)
     sine = scaled_norm(relative[..., 1:])  # no underflow to 0 for tiny nonzero parts
     half_angle = np.arctan2(sine, relative[..., 0:1])
     scaled = fraction * half_angle
@@ -406,8 +437,10 @@ def slerp(q0: npt.ArrayLike, q1: npt.ArrayLike, t: npt.ArrayLike) -> FloatArray:
     ratio = np.where(sine > 0.0, np.sin(scaled) / np.where(sine > 0.0, sine, 1.0), fraction)
     power = _join(np.cos(scaled), ratio * relative[..., 1:])
     result = multiply(a, power)
-    exact_start = np.broadcast_to(fraction == 0.0, result.shape)
-    return np.where(exact_start, np.broadcast_to(a, result.shape), result)
+    shape = result.shape
+    # the ends exactly: a r^0 = a, and a (s r) = s a a* b = s b for the sign s taken
+    result = np.where(np.broadcast_to(fraction == 1.0, shape), np.where(flip, 0.0 - b, b), result)
+    return np.where(np.broadcast_to(fraction == 0.0, shape), np.broadcast_to(a, shape), result)
 
 
 def to_scipy(q: npt.ArrayLike) -> Rotation:

@@ -59,6 +59,16 @@ def _power_coefficients(
     return coefficients
 
 
+def _last_knot(points: FloatArray, segment_tangents: FloatArray, closed: bool) -> FloatArray:
+    """The point and incoming tangent (2, dim) at the end of the last segment.
+
+    Evaluation returns them exactly there instead of the rounded power-basis sums, so a zero
+    end tangent gives a zero derivative (the start of every segment is exact already).
+    """
+    end_point = points[0] if closed else points[-1]
+    return read_only(np.stack([end_point, segment_tangents[-1, 1]]))
+
+
 class HermiteSpline:
     """A piecewise cubic Hermite curve through ``points`` with the given tangents.
 
@@ -110,6 +120,7 @@ class HermiteSpline:
         "__weakref__",
         "_closed",
         "_coefficients",
+        "_end",
         "_extrapolate",
         "_memo",
         "_points",
@@ -147,6 +158,7 @@ class HermiteSpline:
         self._coefficients = read_only(np.ascontiguousarray(coefficients))
         self._closed = bool(closed)
         self._extrapolate = bool(extrapolate)
+        self._end = _last_knot(self._points, self._segment_tangents, self._closed)
         # Objects derived from this immutable spline, kept by the layers above (for example
         # arc-length tables, keyed by their options). Never part of equality or pickling.
         self._memo: dict[tuple[object, ...], object] = {}
@@ -174,6 +186,7 @@ class HermiteSpline:
         spline._points = read_only(points)
         spline._closed = self._closed
         spline._extrapolate = self._extrapolate
+        spline._end = _last_knot(spline._points, spline._segment_tangents, spline._closed)
         spline._memo = {}
         return spline
 
@@ -325,7 +338,7 @@ class HermiteSpline:
                 )
         with np.errstate(over="ignore", invalid="ignore"):  # JIT off: NumPy scalars warn
             values = _spline_kernels.spline_evaluate(
-                self._coefficients, params.reshape(-1), order, self._closed
+                self._coefficients, self._end, params.reshape(-1), order, self._closed
             )
         if allow_outside and not np.isfinite(values).all():
             raise ValueError(
@@ -360,8 +373,9 @@ class HermiteSpline:
         -------
         scipy.interpolate.PPoly
             Coefficients of shape ``(4, n_segments, dim)`` (descending powers, as scipy stores
-            them); ``extrapolate`` is ``"periodic"`` for closed splines, else this spline's
-            setting.
+            them), or ``(4, n_segments)`` for a 1-D spline, which gives a scalar-valued PPoly
+            whose ``roots()`` and ``solve()`` work; ``extrapolate`` is ``"periodic"`` for
+            closed splines, else this spline's setting.
 
         Examples
         --------
@@ -373,6 +387,8 @@ class HermiteSpline:
 
         breakpoints = np.arange(self.n_segments + 1, dtype=np.float64)
         descending = np.ascontiguousarray(self._coefficients[:, ::-1].transpose(1, 0, 2))
+        if self.dim == 1:  # a scalar-valued PPoly, so that roots() and solve() work
+            descending = np.ascontiguousarray(descending[..., 0])
         mode: bool | Literal["periodic"] = "periodic" if self._closed else self._extrapolate
         return PPoly(descending, breakpoints, extrapolate=mode)
 
