@@ -34,6 +34,15 @@ def _describe(array: np.ndarray[Any, Any]) -> str:
     return f"shape {array.shape} and dtype {array.dtype}"
 
 
+def _refuse_masked(value: object, name: str) -> None:
+    """Masked arrays would lose their mask silently in np.asarray: refuse them by name."""
+    if isinstance(value, np.ma.MaskedArray):
+        raise TypeError(
+            f"`{name}` is a masked array, whose mask hermite would silently drop: fill it "
+            "(`.filled(value)`) or keep the unmasked entries (`.compressed()`) first"
+        )
+
+
 def as_float_array(value: object, name: str) -> FloatArray:
     """Convert ``value`` to a finite float64 array, rejecting non-numeric and non-finite input.
 
@@ -52,10 +61,12 @@ def as_float_array(value: object, name: str) -> FloatArray:
     Raises
     ------
     TypeError
-        If ``value`` is not real-valued numeric data (strings, objects, complex numbers).
+        If ``value`` is not real-valued numeric data (strings, objects, complex numbers), or
+        is a masked array.
     ValueError
         If any entry is NaN or infinite.
     """
+    _refuse_masked(value, name)
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as error:  # ragged nested sequences
@@ -113,6 +124,7 @@ def check_flag(value: object, name: str) -> bool:
 
 def as_real(value: object, name: str) -> float:
     """Validate one finite real number (a Python or NumPy scalar, or a 0-d array)."""
+    _refuse_masked(value, name)
     if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real | np.ndarray):
         raise TypeError(f"`{name}` must be a real number, got {value!r}")
     array = np.asarray(value)

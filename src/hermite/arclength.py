@@ -31,7 +31,6 @@ import functools
 import inspect
 import itertools
 import math
-import threading
 from typing import Any, Literal
 
 import numpy as np
@@ -40,6 +39,7 @@ import numpy.typing as npt
 from hermite import _arclength_kernels as _kernels
 from hermite import _threads
 from hermite._arclength_reference import allocate, unpack
+from hermite._cache import DerivedCache
 from hermite._validation import (
     FloatArray,
     as_float_array,
@@ -133,7 +133,7 @@ class ArcLengthTable:
                 "(build one with hermite.catmull_rom or hermite.HermiteSpline)"
             )
         self._spline = spline
-        self._memo: dict[tuple[object, ...], object] = {}  # derived objects, e.g. frame tables
+        self._memo = DerivedCache()  # derived objects: frame tables
         self._clamp = check_choice(out_of_range, "out_of_range", _OUT_OF_RANGE) == "clamp"
         if samples_per_segment is not None and tolerance is not None:
             raise ValueError(
@@ -225,7 +225,7 @@ class ArcLengthTable:
         """
         table = object.__new__(ArcLengthTable)
         table._spline = spline
-        table._memo = {}
+        table._memo = DerivedCache()
         table._clamp = self._clamp
         table._samples = self._samples
         table._tolerance = self._tolerance
@@ -332,7 +332,7 @@ class ArcLengthTable:
     @staticmethod
     def _distances(d: npt.ArrayLike) -> FloatArray:
         """Float64 distances without a copy where possible; the kernels check finiteness."""
-        if isinstance(d, np.ndarray) and d.dtype == np.float64:
+        if type(d) is np.ndarray and d.dtype == np.float64:  # not subclasses (masked arrays)
             return d if d.flags.c_contiguous else d.copy(order="C")  # keeps 0-d shapes
         return as_float_array(d, "d")
 
@@ -638,7 +638,11 @@ class ArcLengthTable:
 
         This and the two methods after it are conveniences for layer 4; they import
         :mod:`hermite.frames` when first called (it imports this module, not the reverse).
-        Options with array values (``roll``) are not cached.
+        Options with array values (``roll``) are not cached; the table keeps at most
+        :data:`hermite._cache.MAX_DERIVED` (8) frame tables, the least recently used dropped
+        first, and threads asking at once share one build. A cached frame table's ``table``
+        is an equal twin of this one (``frames().table == table``) that shares its buffer, so
+        the cache forms no reference cycle.
         """
         from hermite.frames import FrameTable
 
@@ -652,12 +656,18 @@ class ArcLengthTable:
             hash(key)
         except TypeError:  # an unknown option (FrameTable names it) or an unhashable value
             key = None
-        if key is not None and key in self._memo:
-            return self._memo[key]
-        frames = FrameTable(self, **options)
-        if key is not None:
-            self._memo[key] = frames
-        return frames
+        if key is None:
+            return FrameTable(self, **options)
+        return self._memo.get(key, lambda: FrameTable(self._twin(), **options))
+
+    def _twin(self) -> ArcLengthTable:
+        """An equal table sharing this one's spline and buffer, with a cache of its own."""
+        twin = object.__new__(ArcLengthTable)
+        for name in ArcLengthTable.__slots__:
+            if name not in ("__weakref__", "_memo"):
+                object.__setattr__(twin, name, getattr(self, name))
+        twin._memo = DerivedCache()
+        return twin
 
     def orientation_by_distance(self, d: npt.ArrayLike, **options: Any) -> FloatArray:
         """Scalar-first quaternions ``(..., 4)`` of the path's frames at distances ``d``.
@@ -818,15 +828,13 @@ def _check_tolerance(tolerance: object) -> float:
     return value
 
 
-_TABLES_LOCK = threading.Lock()
-
-
 def _cached_tables(spline: HermiteSpline) -> dict[tuple[object, ...], ArcLengthTable]:
     """The tables :func:`sample_by_distance` keeps for ``spline``, by their options."""
     return {
         key[1:]: table
         for key, table in spline._memo.items()
-        if key[0] == "ArcLengthTable" and isinstance(table, ArcLengthTable)
+        if isinstance(key, tuple) and key[0] == "ArcLengthTable"
+        if isinstance(table, ArcLengthTable)
     }
 
 
@@ -842,7 +850,9 @@ def sample_by_distance(
 
     The table for each ``(samples_per_segment, tolerance, out_of_range)`` is kept in the
     spline's memo, so it lives as long as the spline and calling this every frame costs one
-    lookup plus the query.
+    lookup plus the query. At most :data:`hermite._cache.MAX_DERIVED` (8) tables are kept
+    per spline, the least recently used dropped first; threads asking at once share one
+    build.
 
     Parameters
     ----------
@@ -875,11 +885,8 @@ def sample_by_distance(
         None if tolerance is None else _check_tolerance(tolerance),
         check_choice(out_of_range, "out_of_range", _OUT_OF_RANGE),
     )
-    memo = spline._memo  # a cycle spline -> memo -> table -> spline, freed with the spline
-    table = memo.get(key)
-    if table is None:
-        table = ArcLengthTable(spline, key[1], key[2], key[3])  # type: ignore[arg-type]
-        with _TABLES_LOCK:
-            table = memo.setdefault(key, table)
-    assert isinstance(table, ArcLengthTable)
+    table = spline._memo.get(  # on the spline's twin: no cycle through the memo
+        key,
+        lambda: ArcLengthTable(spline._twin(), key[1], key[2], key[3]),  # type: ignore[arg-type]
+    )
     return table.sample_by_distance(d, nu=nu)

@@ -10,7 +10,6 @@ it, keeps a batch on a long curve from solving every segment.
 from __future__ import annotations
 
 import math
-from typing import cast
 
 import numpy as np
 import numpy.typing as npt
@@ -48,9 +47,11 @@ def bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
     array([[0.    , 0.    ],
            [3.    , 2.3065]])
     """
-    cached = spline._memo.get(("bounding_boxes",))
-    if cached is not None:
-        return cast(tuple[FloatArray, np.ndarray], cached)
+    boxes = spline._memo.get(("bounding_boxes",), lambda: _bounding_boxes(spline))
+    return boxes
+
+
+def _bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
     control = spline.to_bezier()
     level = np.stack([control.min(axis=1), control.max(axis=1)], axis=1)
     levels = [level]
@@ -61,9 +62,7 @@ def bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
         level = np.stack([pairs[:, :, 0].min(axis=1), pairs[:, :, 1].max(axis=1)], axis=1)
         levels.append(level)
     starts = np.cumsum([0] + [len(rows) for rows in levels]).astype(np.int64)
-    result = (read_only(np.concatenate(levels)), starts)
-    spline._memo[("bounding_boxes",)] = result
-    return result
+    return read_only(np.concatenate(levels)), starts
 
 
 def closest_parameter(

@@ -39,7 +39,8 @@ class EditablePath:
     Parameters
     ----------
     points : array_like, shape (n, dim)
-        Control points, at least 2 (3 when closed).
+        Control points, at least 2, open or closed (a closed path of 2 points is a loop out
+        and back); :meth:`remove` keeps at least 2.
     alpha, tension, closed, end, end_tangents
         As for :func:`hermite.catmull_rom`.
     samples_per_segment, tolerance
@@ -128,7 +129,7 @@ class EditablePath:
         """A new path without point ``index``."""
         n = len(self._points)
         k = self._index(index, n)
-        if n - 1 < (3 if self._spline.closed else 2):
+        if n - 1 < 2:
             raise ValueError(f"`index`: removing a point would leave too few ({n - 1})")
         return self._edited(np.delete(self._points, k, axis=0), k - 1, k, -1)
 
@@ -189,6 +190,14 @@ class EditablePath:
         except ValueError as error:
             raise ValueError(f"`{culprit}` makes a curve hermite cannot measure: {error}") from None
         return path
+
+    def __getstate__(self) -> dict[str, object]:
+        # slots and no __dict__: spelled out, so that every pickle protocol (0 and 1 too) works
+        return {name: getattr(self, name) for name in EditablePath.__slots__}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        for name, value in state.items():
+            object.__setattr__(self, name, value)
 
     def __repr__(self) -> str:
         return f"EditablePath({self._spline!r}, {self._table!r})"

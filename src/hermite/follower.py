@@ -81,8 +81,24 @@ class DistanceProfile:
                 "`times` and `distances` must be two equally long sequences of at least 2 keys, "
                 f"got {keys.size} times and {values.size} distances"
             )
-        if np.any(np.diff(keys) <= 0.0):
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):  # checked next
+            spans = np.diff(keys)
+            rates = np.diff(values) / spans
+            duration = keys[-1] - keys[0]
+        if np.any(spans <= 0.0):
             raise ValueError("`times` must increase strictly")
+        if not (np.isfinite(spans).all() and np.isfinite(duration)):
+            raise ValueError(
+                f"`times` span {float(duration)!r} seconds: the duration overflows "
+                "float64; shift or scale the keys"
+            )
+        if not np.isfinite(rates).all():
+            k = int(np.flatnonzero(~np.isfinite(rates))[0])
+            raise ValueError(
+                f"`times` {float(keys[k])!r} and {float(keys[k + 1])!r} are too close for "
+                f"`distances` {float(values[k])!r} and {float(values[k + 1])!r}: the speed "
+                "between them overflows float64"
+            )
         self._easing = check_choice(easing, "easing", EASINGS)
         self._times = keys
         self._distances = values
@@ -138,6 +154,10 @@ class DistanceProfile:
         inside = (raw >= self._times[0]) & (raw <= self._times[-1])
         return np.asarray(np.where(inside, rate, 0.0))
 
+    def __reduce__(self) -> tuple[type[DistanceProfile], tuple[FloatArray, FloatArray, str]]:
+        # rebuilt from its keys (the scipy cubic inside does not pickle with protocols 0, 1)
+        return (DistanceProfile, (self._times, self._distances, self._easing))
+
     def __repr__(self) -> str:
         return (
             f"DistanceProfile(keys={self._times.size}, duration={self.duration!r}, "
@@ -167,7 +187,8 @@ class Follower:
         Move by time instead: the distance at ``profile.start + elapsed`` (the modes repeat or
         reverse the profile's time).
     frames : FrameTable, optional
-        Orientation frames of ``table`` for a 3D path; ``table.frames()`` by default.
+        Orientation frames of ``table`` for a 3D path; ``table.frames()`` by default, built
+        when an orientation is first asked for.
     window : float, optional
         How far along the path :meth:`follow` searches from the current distance, either way;
         a tenth of the length by default.
@@ -226,21 +247,32 @@ class Follower:
         self.time = 0.0
         self.finished = False
         self._heading = 1.0  # +1 facing along the path, -1 facing back
-        self._frames = self._check_frames(frames)
+        self._frames = self._check_frames(frames)  # None: table.frames() on first pose
         self._window = None if window is None else as_real(window, "window")
         if self._window is not None and not self._window > 0.0:
             raise ValueError(f"`window` must be positive, got {self._window!r}")
 
     def _check_frames(self, frames: FrameTable | None) -> FrameTable | None:
-        if self._table.spline.dim != 3:
-            if frames is not None:
-                raise ValueError("`frames` apply to 3D paths only")
-            return None
         if frames is None:
-            return self._table.frames()  # type: ignore[no-any-return]
-        if not isinstance(frames, FrameTable) or frames.table is not self._table:
+            return None
+        if self._table.spline.dim != 3:
+            raise ValueError("`frames` apply to 3D paths only")
+        # table.frames() is built on an equal twin of the table (see ArcLengthTable.frames)
+        if not isinstance(frames, FrameTable) or (
+            frames.table is not self._table and frames.table != self._table
+        ):
             raise ValueError("`frames` must be a FrameTable built on `table`")
         return frames
+
+    @property
+    def frames(self) -> FrameTable | None:
+        """The orientation frames of a 3D path (``table.frames()`` unless given); else None.
+
+        Built on first use: a follower asked only for positions builds none.
+        """
+        if self._frames is None and self._table.spline.dim == 3:
+            self._frames = self._table.frames()
+        return self._frames
 
     # -- state -----------------------------------------------------------------------------
 
@@ -287,35 +319,49 @@ class Follower:
         # ping-pong on the way back: exact (Sterbenz), since length < phase < 2 * length
         return period - phase, True, False
 
-    def _advance(self, dt: float) -> float:
-        """Distance covered in ``dt`` at the current velocity, accelerating towards the target."""
+    def _advance(self, dt: float) -> tuple[float, float]:
+        """Distance covered in ``dt`` accelerating towards the target, and the velocity after."""
         v, target, limit = self.velocity, self._target * self._heading, self._acceleration
         if limit is None or v == target:
-            self.velocity = target
-            return target * dt
+            return target * dt, target
         change = target - v
         ramp = abs(change) / limit  # time to reach the target
         push = math.copysign(limit, change)
         if ramp >= dt:
-            self.velocity = v + push * dt
-            return v * dt + 0.5 * push * dt * dt
-        self.velocity = target
-        return v * ramp + 0.5 * push * ramp * ramp + target * (dt - ramp)
+            return v * dt + 0.5 * push * dt * dt, v + push * dt
+        return v * ramp + 0.5 * push * ramp * ramp + target * (dt - ramp), target
 
     def step(self, dt: float) -> Pose:
-        """Advance ``dt`` seconds (``dt >= 0``) and return the new pose."""
+        """Advance ``dt`` seconds (``dt >= 0``) and return the new pose.
+
+        A step whose motion overflows float64 raises ValueError naming ``speed``,
+        ``max_acceleration`` and ``dt``, and leaves the follower as it was.
+        """
         dt = as_real(dt, "dt")
         if dt < 0.0:
             raise ValueError(f"`dt` must be at least 0, got {dt!r}")
-        self.time += dt
+        if not math.isfinite(self.time + dt):
+            raise ValueError(f"`dt` {dt!r} takes the follower's time past the largest float")
         if self._profile is not None:
+            self.time += dt
             return self._step_profile()
         if self.finished:
+            self.time += dt
             return self.pose()
-        distance, turned, stopped = self._fold(self.distance + self._advance(dt))
+        with np.errstate(over="ignore", invalid="ignore"):
+            covered, velocity = self._advance(dt)
+            travelled = self.distance + covered
+        if not (math.isfinite(travelled) and math.isfinite(velocity)):
+            raise ValueError(
+                f"the step overflows float64: `speed` {self._target!r}, `max_acceleration` "
+                f"{self._acceleration!r} and `dt` {dt!r} move beyond the largest float; take "
+                "smaller steps or lower the speed"
+            )
+        distance, turned, stopped = self._fold(travelled)
+        self.time += dt
+        self.velocity = -velocity if turned else velocity
         if turned:
             self._heading = -self._heading
-            self.velocity = -self.velocity
         if stopped:
             self.velocity = 0.0
             self.finished = True
@@ -354,10 +400,11 @@ class Follower:
         """
         table, d = self._table, self.distance
         position = table.sample_by_distance(d)
-        if self._frames is not None:
-            orientation = self._frames.orientation_by_distance(d)
+        frames = self.frames
+        if frames is not None:
+            orientation = frames.orientation_by_distance(d)
             if self._heading < 0.0:
-                up = self._frames.body_axes[:, 1]
+                up = frames.body_axes[:, 1]
                 orientation = multiply(orientation, np.concatenate([[0.0], up]))
             return Pose(position, orientation)
         if table.spline.dim == 2:

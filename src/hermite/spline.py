@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hermite import _spline_kernels
+from hermite._cache import DerivedCache
 from hermite._validation import (
     FloatArray,
     as_float_array,
@@ -161,7 +162,7 @@ class HermiteSpline:
         self._end = _last_knot(self._points, self._segment_tangents, self._closed)
         # Objects derived from this immutable spline, kept by the layers above (for example
         # arc-length tables, keyed by their options). Never part of equality or pickling.
-        self._memo: dict[tuple[object, ...], object] = {}
+        self._memo = DerivedCache()
 
     def _with_segments(
         self, points: FloatArray, first: int, stop: int, tangents: FloatArray
@@ -187,8 +188,21 @@ class HermiteSpline:
         spline._closed = self._closed
         spline._extrapolate = self._extrapolate
         spline._end = _last_knot(spline._points, spline._segment_tangents, spline._closed)
-        spline._memo = {}
+        spline._memo = DerivedCache()
         return spline
+
+    def _twin(self) -> HermiteSpline:
+        """An equal spline sharing this one's read-only arrays, with a cache of its own.
+
+        Objects cached in this spline's memo are built on the twin, so they do not refer back
+        to this spline: dropping its last reference frees it at once, with no cycle to collect.
+        """
+        twin = object.__new__(HermiteSpline)
+        for name in HermiteSpline.__slots__:
+            if name not in ("__weakref__", "_memo"):
+                object.__setattr__(twin, name, getattr(self, name))
+        twin._memo = DerivedCache()
+        return twin
 
     # -- construction from other forms ---------------------------------------------------------
 
@@ -419,12 +433,13 @@ class HermiteSpline:
         )
 
     def __hash__(self) -> int:
+        # + 0.0 turns -0.0 into 0.0: the two compare equal, so they must hash alike
         return hash(
             (
                 self._closed,
                 self._extrapolate,
                 self._points.shape,
-                self._points.tobytes(),
-                self._segment_tangents.tobytes(),
+                (self._points + 0.0).tobytes(),
+                (self._segment_tangents + 0.0).tobytes(),
             )
         )

@@ -128,6 +128,26 @@ def _catmull_rom_knot_tangents(
     return slope * dt_out[:, np.newaxis], slope * dt_in[:, np.newaxis]
 
 
+def _check_knot_spacing(knots: FloatArray, exponent: float) -> None:
+    """Name tiny chords whose knot spacing ``|chord| ** alpha`` no ratio of floats can reach.
+
+    The tangents divide neighbouring spacings; a subnormal chord beside an ordinary one makes
+    that ratio overflow although no coordinate is large.
+    """
+    chords = scaled_norm(np.diff(knots, axis=0))[:, 0]
+    spacings = chords[chords > 0.0] ** exponent
+    if spacings.size < 2:
+        return
+    low, high = float(spacings.min()), float(spacings.max())
+    if low == 0.0 or not np.isfinite(high / low):
+        tiny = float(chords[chords > 0.0].min())
+        raise ValueError(
+            f"`points` are too close together for alpha={exponent!r}: a chord of {tiny!r} "
+            f"beside one of {float(chords.max())!r} gives knot spacings whose ratio overflows "
+            "float64; merge the near-duplicate points or use a smaller alpha"
+        )
+
+
 def _check_finite_tangents(tangents: FloatArray, inputs: str) -> None:
     if not np.isfinite(tangents).all():
         raise ValueError(
@@ -196,6 +216,8 @@ def catmull_rom(
 
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
         tangents = _catmull_rom_tangents(knots, exponent, scale, closed, condition, given)
+    if exponent > 0.0 and not np.isfinite(tangents).all():
+        _check_knot_spacing(knots, exponent)
     _check_finite_tangents(tangents, "`points` and `tension`")
     return HermiteSpline(knots, tangents, closed=closed, extrapolate=extrapolate)
 

@@ -1,0 +1,73 @@
+"""A small, thread-safe, bounded cache of objects derived from one immutable owner.
+
+Splines keep the arc-length tables that :func:`hermite.sample_by_distance` builds for them and
+their closest-point boxes; tables keep the frame tables that ``table.frames(...)`` builds. The
+owner never changes, so a derived object stays valid for the owner's lifetime; the cache only
+bounds how many are kept and makes sure that threads asking at once get one object.
+
+Derived objects must not refer back to their owner, or owner and cache form a reference cycle
+that only the cyclic garbage collector frees: the layers above build them on the owner's
+*twin*, an equal copy that shares the owner's read-only arrays but not its cache.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable, Iterator
+from typing import TypeVar
+
+__all__ = ["MAX_DERIVED", "DerivedCache"]
+
+MAX_DERIVED = 8  # objects kept per owner; the least recently used goes first
+
+T = TypeVar("T")
+
+
+class DerivedCache:
+    """At most ``maxsize`` derived objects by key, least recently used evicted first.
+
+    Examples
+    --------
+    >>> cache = DerivedCache(maxsize=2)
+    >>> cache.get("a", lambda: [1]) is cache.get("a", lambda: [2])
+    True
+    >>> _ = cache.get("b", lambda: [3]), cache.get("c", lambda: [4])
+    >>> sorted(key for key, _ in cache.items())  # "a" was the least recently used
+    ['b', 'c']
+    """
+
+    __slots__ = ("_entries", "_lock", "_maxsize")
+
+    def __init__(self, maxsize: int = MAX_DERIVED) -> None:
+        self._entries: OrderedDict[Hashable, object] = OrderedDict()
+        self._lock = threading.RLock()
+        self._maxsize = maxsize
+
+    def get(self, key: Hashable, build: Callable[[], T]) -> T:
+        """The object under ``key``, built by ``build()`` (once, under the lock) if missing."""
+        entries = self._entries
+        found = entries.get(key)
+        if found is not None:  # the per-frame path: one dict lookup, no lock
+            with contextlib.suppress(KeyError):  # evicted just now by another thread
+                entries.move_to_end(key)
+            return found  # type: ignore[return-value]
+        with self._lock:  # threads asking at once wait for one build and share its result
+            found = entries.get(key)
+            if found is None:
+                found = build()
+                entries[key] = found
+                while len(entries) > self._maxsize:
+                    entries.popitem(last=False)
+            else:
+                entries.move_to_end(key)
+        return found  # type: ignore[return-value]
+
+    def items(self) -> Iterator[tuple[Hashable, object]]:
+        """A snapshot of the cached (key, object) pairs, least recently used first."""
+        with self._lock:
+            return iter(list(self._entries.items()))
+
+    def __len__(self) -> int:
+        return len(self._entries)
