@@ -432,7 +432,8 @@ def test_fuzz_spline_conversions(spline):
             assert again.n_segments == spline.n_segments
     ppoly = check_call(spline.to_ppoly)
     if ppoly is not None:
-        assert ppoly.c.shape == (4, spline.n_segments, spline.dim)
+        value_shape = () if spline.dim == 1 else (spline.dim,)  # 1-D: scalar-valued
+        assert ppoly.c.shape == (4, spline.n_segments, *value_shape)
 
 
 @given(
