@@ -1,9 +1,16 @@
-"""Frame benchmarks: orientation queries through the numba kernel against its NumPy twin.
+"""Frame benchmarks: orientation queries through the numba kernel against its NumPy twin, and
+frame-table builds against the fixed node spacing the error estimate replaced.
 
-The baseline runs the same query (double reflection from the node before, the mode's rule,
-roll and holonomy, the body quaternion) with ``hermite._frames_reference.query_frames``, the
-NumPy implementation the kernel replaced, on the same inputs. Rows: one distance (what a game
-loop asks per object per frame) and 100,000 distances.
+Queries: the baseline runs the same query (double reflection from the node before, the mode's
+rule, roll and holonomy, the body quaternion) with ``hermite._frames_reference.query_frames``,
+the NumPy implementation the kernel replaced, on the same inputs. Rows: one distance (what a
+game loop asks per object per frame) and 100,000 distances.
+
+Builds (issue #11): ``FrameTable(table)`` (nodes placed by the double reflection's step-doubling
+error estimate for ``tolerance``) against the build before it, replayed here: nodes where the
+tangent turns by 0.005 rad, at least 16 per interval of the arc-length table, then the same
+propagation and twists. On the car's closed track and the 49-segment benchmark curve, whose
+worst angle errors were 2e-11 and 1.6e-9 rad that way (below 1e-10 now, see ``max_error``).
 """
 
 from __future__ import annotations
@@ -12,8 +19,10 @@ import numpy as np
 import pytest
 
 import hermite
-from hermite import _frames_reference
+from hermite import _frames_kernels, _frames_reference
+from hermite._frames_reference import double_reflection, perpendicular
 from hermite.car import demo_track
+from hermite.frames import _interval_edges, _signed_angle
 
 
 @pytest.fixture(scope="module")
@@ -67,3 +76,68 @@ def test_100k_orientations(benchmark, frames, kind):
     run(d[:10])  # warm-up
     q = benchmark(run, d)
     assert q.shape == (100_000, 4)
+
+
+def fixed_turn_build(table, max_turn=0.005, min_steps=16):
+    """The rotation-minimizing build before issue #11: node distances, normals and twists."""
+    starts = table.distance_at(np.arange(table.spline.n_segments + 0.0))
+    edges = np.unique(np.concatenate([_interval_edges(table), starts, [table.length]]))
+    inside = edges[:-1, np.newaxis] + np.diff(edges)[:, np.newaxis] * (np.arange(9) / 8)
+    probes = table.sample_by_distance(inside, nu=1)
+    cosines = np.sum(probes[:, 1:] * probes[:, :-1], axis=-1)
+    turns = np.sum(np.arccos(np.clip(cosines, -1.0, 1.0)), axis=1)
+    steps = np.maximum(min_steps, np.ceil(turns / max_turn)).astype(np.intp)
+    offsets = np.arange(int(steps.sum())) - np.repeat(np.cumsum(steps) - steps, steps)
+    distances = np.unique(
+        np.append(
+            np.repeat(edges[:-1], steps) + np.repeat(np.diff(edges) / steps, steps) * offsets,
+            table.length,
+        )
+    )
+    positions = table.sample_by_distance(distances)
+    tangents = table.sample_by_distance(distances, nu=1)
+    candidates = np.zeros_like(positions)
+    candidates[0] = perpendicular(np.array([0.0, 0.0, 1.0]), tangents[0])
+    valid = np.zeros(distances.size, dtype=bool)
+    valid[0] = True
+    normals = np.empty_like(positions)
+    _frames_kernels.propagate_normals(positions, tangents, candidates, valid, False, normals)
+    arriving = perpendicular(
+        double_reflection(positions[:-1], tangents[:-1], normals[:-1], positions[1:], tangents[1:]),
+        tangents[1:],
+    )
+    return distances, normals, _signed_angle(arriving, normals[1:], tangents[1:])
+
+
+@pytest.fixture(scope="module")
+def build_tables(curve):
+    return {
+        "closed 3D track": hermite.ArcLengthTable(demo_track()),
+        "49-segment benchmark curve": hermite.ArcLengthTable(curve),
+    }
+
+
+BUILDS = {
+    "baseline-max-turn-0.005": None,
+    "hermite-tolerance-1e-10": 1e-10,
+    "hermite-tolerance-1e-7": 1e-7,
+}
+
+
+@pytest.mark.parametrize("where", ["closed 3D track", "49-segment benchmark curve"])
+@pytest.mark.parametrize("kind", list(BUILDS))
+def test_build(benchmark, build_tables, where, kind):
+    benchmark.group = f"frame table build ({where})"
+    table = build_tables[where]
+    tolerance = BUILDS[kind]
+    if tolerance is None:
+        run = fixed_turn_build
+    else:
+
+        def run(table):
+            return hermite.FrameTable(table, tolerance=tolerance)
+
+    run(table)  # warm-up
+    result = benchmark(run, table)
+    if tolerance is not None:
+        assert result.max_error <= tolerance

@@ -15,14 +15,16 @@ References, none of them taken from :mod:`hermite.frames`:
 
 Tolerances. Frame vectors are unit vectors built from O(1) values in a few dozen operations, so
 1e-12 leaves three orders of magnitude for rounding; the rotation-minimizing angle error is
-documented below 1e-9 rad; bounds derived from finite differences or from the tangent's turn are
-worked out next to each test.
+documented within ``tolerance`` (default 1e-10 rad) and estimated by ``max_error``, which the
+solve_ivp reference checks up to its own error (``REFERENCE_ERROR``); bounds derived from finite
+differences or from the tangent's turn are worked out next to each test.
 """
 
 from __future__ import annotations
 
 import functools
 import itertools
+import pickle
 
 import numpy as np
 import pytest
@@ -32,11 +34,16 @@ from scipy.spatial.transform import Rotation
 
 import hermite
 from hermite import ArcLengthTable, FrameTable, HermiteSpline, catmull_rom
+from hermite.car import demo_track
 from hermite.frames import FRAME_MODES
 
 EPS = float(np.finfo(np.float64).eps)
 TOL = 1e-12  # frame vectors, quaternions (see the module docstring)
-RMF_TOL = 1e-9  # documented angle error of rotation-minimizing frames with default settings
+RMF_TOL = 1e-10  # the default `tolerance`: the documented bound on the rotation-minimizing angle
+# solve_ivp's own error: solved again at rtol 3e-14 (scipy's floor, 100 eps), the reference moved
+# by up to 1.1e-12 rad (walk49) and 1.8e-13 (track); on the s-curve, whose exact frame is known
+# in closed form, it erred by 1.3e-13 (the frames by 1e-15)
+REFERENCE_ERROR = 2e-12
 UP = np.array([0.0, 0.0, 1.0])
 SQRT_HALF = np.sqrt(0.5)
 BODY_AXES = {  # forward_axis, up_axis
@@ -133,6 +140,10 @@ CURVES = {
     "climb+y": lambda: monotone_climb((1.0, 1.0, 3.0), (0.0, 1.0, 0.0)),
     "climb-x": lambda: monotone_climb((0.0, 0.0, 3.0), (-1.0, 0.0, 0.0)),
     "climb+x": lambda: monotone_climb((2.0, 0.0, 3.0), (1.0, 0.0, 0.0)),
+    "seam-loop": lambda: vertical_seam_loop(),
+    "walk49": lambda: catmull_rom(walk(0, 50)),  # 49 segments
+    "track": demo_track,  # the closed 3D track of the benchmarks
+    "walk5-far": lambda: catmull_rom(walk(5, 7) + 1e4),  # walk5, 10 km from the origin
 }
 OPEN_RANDOM = ["walk5", "walk6"]
 STRAIGHT = ["straight3", "straight4", "repeat"]
@@ -214,6 +225,8 @@ def rmf_reference(table, n0, s):
     out = np.empty((s.size, 3))
     n = np.array(n0, dtype=float)
     for a, b in itertools.pairwise(edges):
+        if b <= a:  # a zero-length segment (a repeated point)
+            continue
         inside = (s >= a) & (s < b)
         solution = solve_ivp(
             rhs, (a, b), n, method="DOP853", rtol=1e-13, atol=1e-15,
@@ -313,18 +326,141 @@ def test_scalar_distances_give_single_frames():
 # -- rotation-minimizing frames ------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", ["helix", *OPEN_RANDOM])
-def test_rotation_minimizing_frames_match_the_ode(name):
+PLANAR = ["s-curve", "plane-xy", "plane-xz", "plane-tilted"]
+
+
+@functools.cache
+def ode_solution(name):
+    """Distances (both ends, the knots, 500 random ones) and the exact rotation-minimizing
+    normals there, from the first normal of ``name``'s frames (the same for any tolerance).
+
+    Planar curves need no solver: the rotation-minimizing normal keeps its components along
+    the plane's normal n and along T x n (d(T x n)/ds = K x n is along T).
+    """
     table = table_of(name)
-    frames = frames_of(name)
-    s = np.linspace(0.0, table.length, 201)
-    tangent, normal, _ = frames.frames_by_distance(s)
+    s = np.unique(queries(table, n=500, seed=11))
+    tangent, normal, _ = frames_of(name).frames_by_distance(s)
+    if name in PLANAR:
+        points = table.spline.points
+        n = unit(np.cross(points[1] - points[0], points[2] - points[0]))
+        return s, (normal[0] @ n) * n + (normal[0] @ np.cross(tangent[0], n)) * np.cross(tangent, n)
     reference = rmf_reference(table, normal[0], s)
     # the reference is transported, not renormalised: check the solve stayed on the sphere
     np.testing.assert_allclose(np.linalg.norm(reference, axis=-1), 1.0, rtol=0, atol=1e-11)
     np.testing.assert_allclose(dot(reference, tangent), 0.0, rtol=0, atol=1e-11)
-    error = signed_angle(reference - dot(reference, tangent)[:, None] * tangent, normal, tangent)
-    assert np.abs(error).max() <= RMF_TOL
+    return s, reference
+
+
+def ode_errors(frames, name):
+    """Angles (radians) about T from the exact rotation-minimizing normal to the frames' normal,
+    at ``ode_solution(name)``'s distances; on a closed curve the exact normal is first turned
+    by its share of the exact holonomy (the angle that closes the exact frame after a lap)."""
+    s, reference = ode_solution(name)
+    tangent, normal, _ = frames.frames_by_distance(s)
+    exact = reference - dot(reference, tangent)[:, None] * tangent
+    error = signed_angle(exact, normal, tangent)
+    if frames.table.spline.closed:  # s[-1] is the length, where the frames are back at the start
+        holonomy = signed_angle(exact[-1], normal[0], tangent[0])
+        error = wrap(error - holonomy * s / s[-1])
+    return error
+
+
+# climbs: up-vector tests only; walk5-far: its own test
+ODE_CURVES = [name for name in CURVES if name not in [*CLIMBS, "walk5-far"]]
+# where the truncation, not rounding or the reference's error, sets the error
+TRUNCATED = [*OPEN_RANDOM, *STRAIGHT, *CLOSED, "helix", "seam-loop", "walk49", "track"]
+
+
+@pytest.mark.parametrize("tolerance", [None, 1e-7])
+@pytest.mark.parametrize("name", ODE_CURVES)
+def test_rotation_minimizing_frames_match_the_ode_within_max_error(name, tolerance):
+    # at the knots and 500 random distances (queries end with a partial step from a node)
+    table = table_of(name)
+    frames = frames_of(name) if tolerance is None else FrameTable(table, tolerance=tolerance)
+    assert 0.0 < frames.max_error <= (RMF_TOL if tolerance is None else tolerance)
+    worst = np.abs(ode_errors(frames, name)).max()
+    assert worst <= frames.max_error + REFERENCE_ERROR
+    if name in TRUNCATED:  # an estimate, not a wild overestimate: measured 0.08 to 1 of it
+        assert worst >= frames.max_error / 25.0
+
+
+def test_max_error_is_tight_where_the_errors_share_a_sign():
+    # along the helix the double reflection errs the same way at every step, so the unsigned
+    # sum is the accumulated error: measured 0.99 of the estimate
+    for frames in (frames_of("helix"), FrameTable(table_of("helix"), tolerance=1e-7)):
+        assert np.abs(ode_errors(frames, "helix")).max() >= 0.5 * frames.max_error
+
+
+def test_max_error_counts_the_rounding_of_positions_far_from_the_origin():
+    # an ulp of a coordinate near 1e4 (2e-12) tilts a chord of a node step (~1e-2) by ~1e-10
+    # rad, and the carried normal turns by about that times the step's turn; those errors do
+    # not shrink with the step, and the pilot measures them (moving every node by an ulp)
+    near, far = frames_of("walk5"), frames_of("walk5-far")
+    near_error = np.abs(ode_errors(near, "walk5")).max()
+    far_error = np.abs(ode_errors(far, "walk5-far")).max()
+    assert far_error > 1.5 * near_error  # measured 3.5e-11 against 1.2e-11
+    assert far.max_error > RMF_TOL  # the estimate admits the default is out of reach here
+    assert far_error <= far.max_error + REFERENCE_ERROR
+
+
+@pytest.mark.parametrize("name", ["walk5", "helix", "closed11", "walk49"])
+def test_a_looser_tolerance_takes_fewer_nodes_and_errs_more(name):
+    default = frames_of(name)
+    loose = FrameTable(table_of(name), tolerance=1e-7)
+    assert loose._node_distances.size < 0.7 * default._node_distances.size
+    assert default.max_error < loose.max_error <= 1e-7
+    loose_error = np.abs(ode_errors(loose, name)).max()
+    assert np.abs(ode_errors(default, name)).max() < loose_error <= loose.max_error
+
+
+@pytest.mark.parametrize("name", ["walk5", "closed11", "straight3"])
+def test_carried_frenet_frames_are_as_accurate(name):
+    # with a curvature threshold no point reaches, Frenet frames are carried all the way, on
+    # the rotation-minimizing frames' nodes (a closed curve's carried run meets the first
+    # normal at the end, like the holonomy spread)
+    frames = FrameTable(table_of(name), mode="frenet", curvature_threshold=1e9)
+    np.testing.assert_array_equal(frames._node_distances, frames_of(name)._node_distances)
+    assert frames.max_error == frames_of(name).max_error
+    assert np.abs(ode_errors(frames, name)).max() <= frames.max_error + REFERENCE_ERROR
+
+
+@pytest.mark.parametrize("name", ["walk5", "closed11", "climb+y", "seam-loop"])
+def test_every_mode_places_the_same_nodes(name):
+    nodes = frames_of(name)._node_distances
+    for mode in ("frenet", "up_vector"):
+        np.testing.assert_array_equal(frames_of(name, mode)._node_distances, nodes)
+        assert frames_of(name, mode).max_error == frames_of(name).max_error
+
+
+def test_max_turn_adds_nodes_where_the_tangent_turns():
+    table = table_of("walk5")
+    default = frames_of("walk5")
+    np.testing.assert_array_equal(
+        FrameTable(table, max_turn=None)._node_distances, default._node_distances
+    )
+    capped = FrameTable(table, max_turn=0.002)
+    nodes = capped._node_distances
+    assert nodes.size > 2 * default._node_distances.size
+    # each interval of the table gets at least its turn / max_turn steps; the probes that
+    # measure the turn fall short of it by a relative 1e-5 at most
+    turns, _ = tangent_turns(table, knots(table), sub=400)
+    assert nodes.size - 1 >= 0.999 * turns.sum() / 0.002
+    assert capped.max_error <= RMF_TOL
+    assert np.abs(ode_errors(capped, "walk5")).max() <= capped.max_error + REFERENCE_ERROR
+
+
+def test_frames_pickle_and_cache_with_their_tolerance():
+    table = table_of("closed12")
+    frames = FrameTable(table, tolerance=1e-8, max_turn=0.01)
+    copy = pickle.loads(pickle.dumps(frames))
+    assert copy.max_error == frames.max_error
+    d = queries(table)
+    np.testing.assert_array_equal(
+        copy.orientation_by_distance(d), frames.orientation_by_distance(d)
+    )
+    assert table.frames(tolerance=1e-10) is table.frames()  # the default, filled in
+    assert table.frames(tolerance=1e-8) is not table.frames()
+    assert table.frames(tolerance=1e-8).max_error == FrameTable(table, tolerance=1e-8).max_error
 
 
 @pytest.mark.parametrize("up", [(0, 0, 1), (0, 1, 0), (1, 2, 3)])
@@ -382,15 +518,15 @@ def fd_twist_tolerance(table, s, h):
     N''' . B = -2 (N . K') (K . B) - (N . K) (K' . B), so |N''' . B| <= 3 |K| |K'| (K' = dK/ds,
     estimated by central differences; the factor 1.5 covers its change over [s - h, s + h]).
     Rounding of N (a few ulp) adds ~eps/h. The discrete frame itself twists a little (its angle
-    error against the exact frame, <= 1e-9, changes over node steps, at rates measured up to
-    2e-9 per unit length): allow 1e-8 per unit length, a rate that sustained over one unit of
-    length would already break the documented 1e-9 angle error tenfold.
+    error against the exact frame, <= 1e-10, changes over node steps): allow 1e-9 per unit
+    length, a rate that sustained over one unit of length would already break the documented
+    1e-10 angle error tenfold.
     """
     g = 1e-4
     curvature = np.linalg.norm(table.sample_by_distance(s, nu=2), axis=-1)
     change = table.sample_by_distance(s + g, nu=2) - table.sample_by_distance(s - g, nu=2)
     third = np.linalg.norm(change, axis=-1) / (2.0 * g)
-    return 1.5 * h**2 / 2.0 * curvature * third + 8.0 * EPS / h + 1e-8
+    return 1.5 * h**2 / 2.0 * curvature * third + 8.0 * EPS / h + 1e-9
 
 
 def away_from_knots(table, s, margin):
@@ -553,10 +689,9 @@ def test_seam_correction_is_linear_in_distance(name):
     holonomy = frames.holonomy
     assert -np.pi < holonomy <= np.pi
     assert abs(holonomy) > 0.1  # these loops do not close by themselves
-    s = np.linspace(0.0, length, 41)
+    s, transported = ode_solution(name)  # the uncorrected rotation-minimizing frame
     tangent, normal, _ = frames.frames_by_distance(s)
-    transported = rmf_reference(table, normal[0], s)  # the uncorrected rotation-minimizing frame
-    transported -= dot(transported, tangent)[:, None] * tangent
+    transported = transported - dot(transported, tangent)[:, None] * tangent
     angle = signed_angle(transported, normal, tangent)
     np.testing.assert_allclose(angle, holonomy * s / length, rtol=0, atol=RMF_TOL)
     # the holonomy is the angle that closes the transported frame onto the start
@@ -866,3 +1001,15 @@ def test_non_finite_roll_angle():
 def test_bad_max_turn(max_turn):
     with pytest.raises(ValueError, match="`max_turn`"):
         FrameTable(table_of("helix"), max_turn=max_turn)
+
+
+@pytest.mark.parametrize("tolerance", [0.0, -1e-10, 9e-13, 0.011, 1.0, np.nan, np.inf])
+def test_bad_tolerance(tolerance):
+    with pytest.raises(ValueError, match="`tolerance`"):
+        FrameTable(table_of("helix"), tolerance=tolerance)
+
+
+@pytest.mark.parametrize("tolerance", ["1e-10", None, [1e-10], True, 1e-10j])
+def test_tolerance_must_be_a_real_number(tolerance):
+    with pytest.raises(TypeError, match="`tolerance`"):
+        FrameTable(table_of("helix"), tolerance=tolerance)

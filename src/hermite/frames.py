@@ -6,13 +6,11 @@ a normal ``N`` (the body's up) and ``B = T x N``. Modes:
 ``"rotation_minimizing"`` (default)
     No twist about the tangent beyond what the curve forces. Normals are carried from node to
     node by the double reflection method (Wang, Juttler, Zheng and Liu 2008, fourth order), at
-    nodes placed so the tangent turns by at most ``max_turn`` radians from one to the next
-    (evenly spaced in distance within each interval of the arc-length table); a query takes
-    one more double-reflection step from the nearest node to the exact position and tangent at
-    its distance, so ``T`` is the exact unit tangent there. The first normal is world ``up``
-    made perpendicular to the first tangent. The default ``max_turn`` of 0.005 keeps the angle
-    error below 1e-9 rad on the helix and random curves of the tests (it falls as
-    ``max_turn**4``).
+    nodes evenly spaced in distance within each interval of the arc-length table, as many as
+    the error estimate below asks for; a query takes one more double-reflection step from the
+    node before it to the exact position and tangent at its distance, so ``T`` is the exact
+    unit tangent there. The first normal is world ``up`` made perpendicular to the first
+    tangent.
 ``"frenet"``
     (Catmull-Rom splines are only C1: their curvature vector, and so the principal normal,
     jumps at knots. Frenet frames follow it; the other modes do not.)
@@ -23,6 +21,28 @@ a normal ``N`` (the body's up) and ``B = T x N``. Modes:
     Keep world ``up`` as close as possible: ``N`` is ``up`` made perpendicular to ``T`` (so the
     body's up stays in the plane of ``up`` and ``T``). Where ``T`` is within ``1e-9`` of
     parallel to ``up``, the frame is carried rotation-minimally from the nearest node.
+
+Accuracy: ``tolerance`` (default 1e-10 rad) bounds the angle about the tangent between the
+transported normal and the exact rotation-minimizing one (the solution of
+``dN/ds = -(N . dT/ds) T``), at any distance; :attr:`FrameTable.max_error` is the estimate the
+nodes were placed by. The double reflection maps the whole normal plane at one node onto the
+next by a rotation, so its angle error does not depend on the normal carried, and the errors of
+consecutive steps add. Pilot nodes (the tangent turning by at most 0.02 rad from one to the
+next, at least four per interval) carry one normal through every pilot node and one through
+every other; per coarse step the angle between the two grows by fifteen times the two fine
+steps' error (the local error is ~ c h**5). With ``n`` steps instead of the pilot's ``m``, an
+interval whose fine steps err by ``e`` in all (signs ignored) errs by ``e (m / n)**4``; the
+step counts (never below the pilot's) are the fewest that keep the sum of those within
+``tolerance``, less an allowance for rounding (measured on the pilot: a third normal carried
+through its nodes moved by an ulp). ``max_error`` is the sum plus the allowance. Since signs
+are ignored it bounds the accumulated error at every distance, also after a closed curve's
+holonomy is spread; the measured error is typically 0.1 to 1 times it. The query's last step
+is no longer than a node step, so the sum covers it too. It exceeds ``tolerance`` only where
+rounding dominates (an ulp of a coordinate tilts a short chord: curves far from the origin
+for their size, the tightest tolerances on long curves) or at a cusp, where the tangent
+reverses and refinement stops at 64 times the pilot's steps. ``max_turn`` can also cap the
+tangent's turn per step. The other modes use the same nodes, so their carried parts are as
+accurate.
 
 Closed curves: a rotation-minimizing (or carried) frame does not in general return to itself
 after a lap; the mismatch angle about the tangent (the holonomy) is spread linearly in arc
@@ -66,9 +86,17 @@ _MODE_CODES = {
 FrameMode = Literal["rotation_minimizing", "frenet", "up_vector"]
 FRAME_MODES = ("rotation_minimizing", "frenet", "up_vector")
 _PARALLEL = _frames_reference.PARALLEL  # |T x up| below this counts as parallel
-# at least this many frame nodes per arc-length interval: certified intervals are short where
-# the speed changes fast, which is where the double reflection needs short steps too
-_MIN_STEPS = 16
+_DEFAULT_TOLERANCE = 1e-10  # radians: the default bound on the transported normal's angle error
+_TOLERANCE_RANGE = (1e-12, 1e-2)
+# The pilot nodes, from which the error estimate sets the final spacing: the tangent turns by at
+# most _PILOT_TURN per pilot step, and every arc-length interval gets at least _PILOT_STEPS
+# (even: the coarse transport takes every other pilot node).
+_PILOT_TURN = 0.02
+_PILOT_STEPS = 4
+_EPS = float(np.finfo(np.float64).eps)
+# no interval gets more than this many times its pilot steps (cusps, where the tangent reverses
+# and no step is small enough, would otherwise ask for millions); max_error then says so
+_MAX_REFINE = 64
 
 
 def _unit(vector: npt.ArrayLike, name: str) -> FloatArray:
@@ -103,8 +131,13 @@ class FrameTable:
     roll : tuple of array_like, optional
         ``(distances, angles)``: bank angles in radians about the tangent, keyed by distance
         (strictly increasing, within [0, length]) and interpolated by a cubic spline.
-    max_turn : float, default 0.005
-        Largest turn of the tangent, in radians, between consecutive frame nodes.
+    tolerance : float, default 1e-10
+        Bound, in radians within [1e-12, 1e-2], on the angle error of the rotation-minimizing
+        transport (and of the carried parts of the other modes); the nodes are placed by the
+        error estimate (see the module notes), reported by :attr:`max_error`.
+    max_turn : float, optional
+        If given, also the largest turn of the tangent, in radians within [1e-6, 0.5], from
+        one frame node to the next (averaged over each interval of the arc-length table).
     curvature_threshold : float, optional
         For ``"frenet"``: below this curvature (default 5% of the curve's mean curvature) the
         frame is carried rotation-minimally, then blended back onto the principal normal
@@ -128,6 +161,7 @@ class FrameTable:
         "_exact",
         "_holonomy",
         "_length",
+        "_max_error",
         "_mode",
         "_node_distances",
         "_node_normals",
@@ -148,14 +182,16 @@ class FrameTable:
         forward_axis: npt.ArrayLike = (1.0, 0.0, 0.0),
         up_axis: npt.ArrayLike = (0.0, 0.0, 1.0),
         roll: tuple[npt.ArrayLike, npt.ArrayLike] | None = None,
-        max_turn: float = 0.005,
+        tolerance: float = _DEFAULT_TOLERANCE,
+        max_turn: float | None = None,
         curvature_threshold: float | None = None,
     ) -> None:
         if not isinstance(table, ArcLengthTable):
             raise TypeError(f"`table` must be an ArcLengthTable, got {type(table).__name__}")
         self._options: dict[str, Any] = {
             "mode": mode, "up": up, "forward_axis": forward_axis, "up_axis": up_axis,
-            "roll": roll, "max_turn": max_turn, "curvature_threshold": curvature_threshold,
+            "roll": roll, "tolerance": tolerance, "max_turn": max_turn,
+            "curvature_threshold": curvature_threshold,
         }  # fmt: skip
         if table.spline.dim != 3:
             raise ValueError(
@@ -171,8 +207,12 @@ class FrameTable:
                 f"{forward.tolist()} and {body_up.tolist()}"
             )
         self._body = read_only(np.stack([forward, body_up, np.cross(forward, body_up)], axis=1))
-        turn = as_real(max_turn, "max_turn")
-        if not 1e-6 <= turn <= 0.5:
+        bound = as_real(tolerance, "tolerance")
+        low, high = _TOLERANCE_RANGE
+        if not low <= bound <= high:
+            raise ValueError(f"`tolerance` must lie in [{low!r}, {high!r}] radians, got {bound!r}")
+        turn = None if max_turn is None else as_real(max_turn, "max_turn")
+        if turn is not None and not 1e-6 <= turn <= 0.5:
             raise ValueError(f"`max_turn` must lie in [1e-6, 0.5] radians, got {turn!r}")
         self._length = table.length
         self._closed = table.spline.closed
@@ -184,7 +224,7 @@ class FrameTable:
             else as_real(curvature_threshold, "curvature_threshold")
         )
         self._roll = self._roll_spline(roll)
-        self._build_nodes(turn)
+        self._build_nodes(bound, turn)
 
     # -- construction --------------------------------------------------------------------------
 
@@ -243,26 +283,33 @@ class FrameTable:
             )
         return np.zeros_like(tangents), np.zeros(d.shape, dtype=bool)
 
-    def _build_nodes(self, max_turn: float) -> None:
+    def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
         table = self._table
         starts = table.distance_at(np.arange(table.spline.n_segments + 0.0))
         edges = np.unique(np.concatenate([_interval_edges(table), starts, [self._length]]))
-        # the tangent's turn over each interval, from 8 probes, sets its number of steps
+        lengths = np.diff(edges)
+        # the tangent's turn over each interval, from 8 probes, sets its number of pilot steps
         probes = 8
         fractions = np.arange(probes + 1) / probes
-        inside = edges[:-1, np.newaxis] + np.diff(edges)[:, np.newaxis] * fractions
+        inside = edges[:-1, np.newaxis] + lengths[:, np.newaxis] * fractions
         probe_tangents = table.sample_by_distance(inside, nu=1)
-        cosines = np.sum(probe_tangents[:, 1:] * probe_tangents[:, :-1], axis=-1)
-        turns = np.sum(np.arccos(np.clip(cosines, -1.0, 1.0)), axis=1)
-        steps = np.maximum(_MIN_STEPS, np.ceil(turns / max_turn)).astype(np.intp)
+        chords = np.linalg.norm(np.diff(probe_tangents, axis=1), axis=-1)
+        turns = np.sum(2.0 * np.arcsin(np.minimum(0.5 * chords, 1.0)), axis=1)  # to ~eps
         if self._curvature_threshold is None:  # 5% of the mean curvature
             self._curvature_threshold = 0.05 * float(turns.sum()) / self._length
-        offsets = np.arange(int(steps.sum())) - np.repeat(np.cumsum(steps) - steps, steps)
+        pilot = 2 * np.maximum(_PILOT_STEPS // 2, np.ceil(turns / (2.0 * _PILOT_TURN)))
+        pilot = pilot.astype(np.intp)
+        local, noise = self._pilot_errors(edges, pilot)
+        # the truncation's share of the tolerance leaves room for the rounding of twice the
+        # steps a first allocation asks for (and is at least half the tolerance)
+        steps = self._steps(local, pilot, tolerance, turns, max_turn)
+        share = max(0.5 * tolerance, tolerance - _rounding(noise, pilot, 2 * steps))
+        steps = self._steps(local, pilot, share, turns, max_turn)
+        truncation = float(np.sum(local * (pilot / steps) ** 4))
+        # no angle error exceeds pi (where the estimate does, a cusp reversed the tangent)
+        self._max_error = min(truncation + _rounding(noise, pilot, steps), math.pi)
         distances = np.unique(  # strictly increasing, even where edges are an ulp apart
-            np.append(
-                np.repeat(edges[:-1], steps) + np.repeat(np.diff(edges) / steps, steps) * offsets,
-                self._length,
-            )
+            np.append(_spaced(edges, steps), self._length)
         )
         positions = table.sample_by_distance(distances)
         tangents = table.sample_by_distance(distances, nu=1)
@@ -279,15 +326,19 @@ class FrameTable:
         )
         if self._mode != "rotation_minimizing":
             _blend_carried_runs(distances, positions, tangents, normals, valid, self._closed)
-        # the turn about the tangent from a node's carried normal to the next node's normal:
-        # zero for rotation-minimizing frames, interpolated across each step by queries
-        arriving = perpendicular(
-            double_reflection(
-                positions[:-1], tangents[:-1], normals[:-1], positions[1:], tangents[1:]
-            ),
-            tangents[1:],
-        )
-        self._twist = read_only(_signed_angle(arriving, normals[1:], tangents[1:]))
+        # the turn about the tangent from a node's carried normal to the next node's normal,
+        # interpolated across each step by queries: zero for rotation-minimizing frames, whose
+        # nodes are the carried normals (recomputing it gives rounding, below 1e-16)
+        twist = np.zeros(distances.size - 1)
+        if self._mode != "rotation_minimizing":
+            arriving = perpendicular(
+                double_reflection(
+                    positions[:-1], tangents[:-1], normals[:-1], positions[1:], tangents[1:]
+                ),
+                tangents[1:],
+            )
+            twist = _signed_angle(arriving, normals[1:], tangents[1:])
+        self._twist = read_only(twist)
         self._exact = read_only(valid[:-1] & valid[1:])  # steps where the mode's rule holds
         self._holonomy = 0.0
         if self._closed and self._mode == "rotation_minimizing":
@@ -296,6 +347,61 @@ class FrameTable:
         self._node_positions = read_only(positions)
         self._node_tangents = read_only(tangents)
         self._node_normals = read_only(normals)
+
+    @staticmethod
+    def _steps(
+        local: FloatArray,
+        pilot: npt.NDArray[np.intp],
+        tolerance: float,
+        turns: FloatArray,
+        max_turn: float | None,
+    ) -> npt.NDArray[np.intp]:
+        """Steps per interval: the allocation for ``tolerance``, capped, then ``max_turn``."""
+        steps = np.minimum(np.ceil(_allocate(local, pilot, tolerance)), _MAX_REFINE * pilot)
+        if max_turn is not None:
+            steps = np.maximum(steps, np.ceil(turns / max_turn))
+        return steps.astype(np.intp)
+
+    def _pilot_errors(
+        self, edges: FloatArray, pilot: npt.NDArray[np.intp]
+    ) -> tuple[FloatArray, float]:
+        """Each interval's estimated pilot-step errors (summed unsigned), and the rounding.
+
+        Step doubling: one normal is carried through every pilot node (fine), another through
+        every other one (coarse, the same interval ends since the step counts are even). The
+        transport maps the normal plane to the next by a rotation, so the angle between the two
+        normals grows, per coarse step, by the coarse step's error minus the two fine steps'
+        errors: with local errors ~ c h**5 that is 32 c h**5 - 2 c h**5, fifteen times the fine
+        steps' error. Rounding adds a few eps to each increment; it is counted, not floored
+        (on the planar curves of the tests, where the transport is exact, it sums to below
+        1e-15, and the allocation leaves intervals that small at their pilot count).
+
+        The rounding is measured: a third normal is carried through the pilot nodes with every
+        position and tangent coordinate moved by an ulp (up, down or not, at random from a
+        fixed seed), and the largest angle between it and the fine normal is returned. It
+        reflects the ulps of the positions (an ulp of a coordinate far from the origin tilts a
+        short chord, and a chord's tilt turns the carried normal by about its size times the
+        curvature) as well as the arithmetic.
+        """
+        table = self._table
+        distances = np.append(_spaced(edges, pilot), self._length)  # duplicates are harmless
+        positions = table.sample_by_distance(distances)
+        tangents = table.sample_by_distance(distances, nu=1)
+        rng = np.random.default_rng(0)  # fixed: every build of a table gives the same frames
+        nudged = (_nudge(positions, rng), _nudge(tangents, rng))
+        start = _any_perpendicular(tangents[0])
+        fine, coarse, noisy = (
+            _carry(points[::stride], directions[::stride], start)
+            for (points, directions), stride in (
+                ((positions, tangents), 1),
+                ((positions, tangents), 2),
+                (nudged, 1),
+            )
+        )
+        growth = np.abs(np.diff(_signed_angle(coarse, fine[::2], tangents[::2])))
+        growth = np.minimum(growth, 2.0 * np.pi - growth) / 15.0  # (a cusp turns them apart)
+        result: FloatArray = np.add.reduceat(growth, np.cumsum(pilot // 2) - pilot // 2)
+        return result, float(np.max(np.abs(_signed_angle(fine, noisy, tangents))))
 
     # -- value semantics -----------------------------------------------------------------------
 
@@ -316,6 +422,19 @@ class FrameTable:
     def holonomy(self) -> float:
         """Angle (radians, about the tangent at the start) that closes the loop; 0 if open."""
         return self._holonomy
+
+    @property
+    def max_error(self) -> float:
+        """Estimated largest angle error (radians) about the tangent, at any distance.
+
+        Of the rotation-minimizing transport (in the other modes: of their carried parts),
+        against the exact rotation-minimizing frame; on closed curves against the exact frame
+        with the exact holonomy spread. The sum of the intervals' estimated double-reflection
+        errors, signs ignored, plus an allowance for rounding (see the module notes): an
+        estimate, not a proof. At most ``tolerance``, unless rounding dominates (the tightest
+        tolerances on long curves or far from the origin) or a cusp capped the refinement.
+        """
+        return self._max_error
 
     @property
     def mode(self) -> str:
@@ -476,6 +595,71 @@ def _blend_carried_runs(
         normals[first : last + 1] = rotate_about(
             normals[first : last + 1], tangents[first : last + 1], turn * weights
         )
+
+
+def _carry(positions: FloatArray, tangents: FloatArray, start: FloatArray) -> FloatArray:
+    """Rotation-minimizing normals carried from ``start`` through the nodes given."""
+    points, directions = np.ascontiguousarray(positions), np.ascontiguousarray(tangents)
+    candidates = np.zeros_like(points)
+    candidates[0] = start
+    valid = np.zeros(points.shape[0], dtype=bool)
+    valid[0] = True
+    normals = np.empty_like(points)
+    _frames_kernels.propagate_normals(points, directions, candidates, valid, False, normals)
+    return normals
+
+
+def _nudge(values: FloatArray, rng: np.random.Generator) -> FloatArray:
+    """``values`` each moved by an ulp up, by an ulp down or not at all, at random."""
+    way = rng.integers(-1, 2, values.shape)
+    toward = np.where(way > 0, np.inf, -np.inf)
+    result: FloatArray = np.where(way == 0, values, np.nextafter(values, toward))
+    return result
+
+
+def _rounding(noise: float, pilot: npt.NDArray[np.intp], steps: npt.NDArray[np.intp]) -> float:
+    """Allowance for the rounding of the transport through ``steps`` steps per interval.
+
+    Four times the pilot's measured ``noise`` (at least eps), grown like a random walk from the
+    pilot's number of steps to the final one. Checked on the curves of the tests, a 200-point
+    random walk and small curves 1e3 to 1e4 from the origin: the drift of the final normals
+    with every position and tangent moved by an ulp, and against the same steps in 80-bit
+    arithmetic, stayed 2 to 6 times below it.
+    """
+    return 4.0 * max(noise, _EPS) * math.sqrt(float(steps.sum()) / float(pilot.sum()))
+
+
+def _allocate(local: FloatArray, pilot: npt.NDArray[np.intp], tolerance: float) -> FloatArray:
+    """Steps per interval, at least ``pilot``, the fewest in all for a total error ``tolerance``.
+
+    With n steps instead of the pilot's m an interval's error is e (m / n)**4. Lagrange:
+    n = c (e m**4) ** (1/5) with c = (sum of (e m**4) ** (1/5) / tolerance) ** (1/4) over the
+    intervals above their pilot count, the others keeping their pilot count and error.
+    """
+    weights = (local * pilot.astype(np.float64) ** 4) ** 0.2
+    steps = pilot.astype(np.float64)
+    free = local > 0.0
+    for _ in range(local.size + 1):  # each pass fixes more intervals at their pilot count
+        left = tolerance - float(np.sum(local[~free]))
+        if not np.any(free) or left <= 0.0:
+            break
+        scale = (float(np.sum(weights[free])) / left) ** 0.25
+        proposal = scale * weights
+        low = free & (proposal < pilot)
+        if not np.any(low):
+            steps[free] = proposal[free]
+            break
+        free &= ~low
+    return steps
+
+
+def _spaced(edges: FloatArray, steps: npt.NDArray[np.intp]) -> FloatArray:
+    """``steps[i]`` evenly spaced distances from each ``edges[i]`` (included) to the next."""
+    offsets = np.arange(int(steps.sum())) - np.repeat(np.cumsum(steps) - steps, steps)
+    result: FloatArray = (
+        np.repeat(edges[:-1], steps) + np.repeat(np.diff(edges) / steps, steps) * offsets
+    )
+    return result
 
 
 def _interval_edges(table: ArcLengthTable) -> FloatArray:
