@@ -2,14 +2,27 @@
 
 from __future__ import annotations
 
+import tracemalloc
+
+import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from matplotlib.animation import AbstractMovieWriter, FFMpegWriter, PillowWriter
 from PIL import Image
 
 from hermite import catmull_rom, quaternion
 from hermite.__main__ import main
-from hermite.car import CAR_FACES, CAR_SHAPE, CarRide, car_vertices, demo_track
+from hermite.car import (
+    CAR_FACES,
+    CAR_SHAPE,
+    CarRide,
+    animate,
+    animation_problem,
+    animation_writer,
+    car_vertices,
+    demo_track,
+)
 
 STEPS = 3000
 
@@ -95,7 +108,105 @@ def test_car_command_writes_a_gif(tmp_path, capsys):
     plt.close("all")
 
 
-def test_car_command_rejects_unknown_formats(tmp_path):
-    with pytest.raises(ValueError, match=r"`out` must end in \.gif or \.mp4"):
-        main(["car", "--out", str(tmp_path / "car.avi"), "--frames", "2"])
+def test_car_command_without_a_display_writes_car_gif(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    main(["car", "--frames", "2"])
+    out = capsys.readouterr().out
+    assert out.startswith("no display: writing the animation to a file instead\nwrote car.gif")
+    with Image.open(tmp_path / "car.gif") as gif:
+        assert gif.n_frames == 2
     plt.close("all")
+
+
+def test_car_command_rejects_unknown_formats(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["car", "--out", str(tmp_path / "car.avi"), "--frames", "2"])
+    assert stop.value.code == 2
+    assert "--out: must end in .gif or .mp4, got" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+    plt.close("all")
+
+
+def test_animation_writer_names_the_problem(monkeypatch):
+    assert animation_problem("lap.GIF") is None
+    assert animation_problem("car.png") == "must end in .gif or .mp4, got 'car.png'"
+    assert animation_problem("").startswith("must not be empty")
+    with pytest.raises(
+        ValueError,
+        match=r"`out` cannot be written as an animation: must end in \.gif or \.mp4, got 'car'",
+    ):
+        animation_writer("car")
+    # an MP4 needs ffmpeg: where matplotlib finds none, the writer is refused before any drawing
+    monkeypatch.setitem(mpl.rcParams, "animation.ffmpeg_path", "/nonexistent/ffmpeg")
+    assert animation_problem("lap.mp4").startswith("asks for an MP4, but ffmpeg is not installed")
+    with pytest.raises(
+        ValueError, match="`out` cannot be written as an animation: asks for an MP4"
+    ):
+        animation_writer("lap.mp4")
+    # where it finds one, an MP4 gets matplotlib's ffmpeg writer (made here, not started)
+    monkeypatch.setattr(FFMpegWriter, "isAvailable", classmethod(lambda cls: True))
+    assert animation_problem("lap.mp4") is None
+    writer = animation_writer("lap.mp4", fps=12)
+    assert isinstance(writer, FFMpegWriter)
+    assert writer.fps == 12
+    assert isinstance(animation_writer("lap.gif"), PillowWriter)
+    with pytest.raises(ValueError, match="`n_frames` must be at least 1, got 0"):
+        animate(CarRide(), n_frames=0)
+
+
+class _RecordingWriter(AbstractMovieWriter):
+    """A movie writer that keeps no image: the test reads the drawn artists at each frame."""
+
+    def setup(self, fig, outfile, dpi=None):
+        super().setup(fig, outfile, dpi=dpi)
+
+    def grab_frame(self, **savefig_kwargs):
+        pass
+
+    def finish(self):
+        pass
+
+
+def test_each_frame_shows_the_pose_at_its_time():
+    ride = CarRide()
+    n_frames = 5
+    animation = animate(ride, n_frames=n_frames, scale=2.0)
+    up_line = plt.gcf().axes[0].lines[1]
+    drawn = []
+
+    def record(frame, total):
+        drawn.append((frame, total, np.array(up_line.get_data_3d())))
+
+    animation.save("unused.gif", writer=_RecordingWriter(fps=5), progress_callback=record)
+    plt.close("all")
+    assert [(frame, total) for frame, total, _ in drawn] == [(k, n_frames) for k in range(5)]
+    times = np.arange(n_frames) * (ride.lap_time / n_frames)
+    positions, orientations = ride.pose(times)
+    ups = positions + 6.0 * quaternion.to_matrix(orientations)[:, :, 2]
+    for (frame, _, line), position, up in zip(drawn, positions, ups, strict=True):
+        # the line runs from the car's origin 3 * scale along its up axis: the pose of frame k
+        np.testing.assert_allclose(
+            line, np.stack([position, up], axis=1), atol=1e-12, err_msg=frame
+        )
+    assert np.ptp(positions, axis=0).max() > 10.0  # the frames do show different poses
+
+
+def test_animation_memory_does_not_grow_with_the_frame_count():
+    # 10**7 poses computed up front would be 10**7 * 7 floats = 560 MB (the vertices 2.9 GB):
+    # building the animation must cost what building one of 10 frames costs
+    ride = CarRide()
+    peaks, animations = {}, {}
+    for n_frames in (10, 10**7):
+        tracemalloc.start()
+        try:
+            animations[n_frames] = animate(ride, n_frames=n_frames)
+            peaks[n_frames] = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        figure = plt.gcf()
+        figure.canvas.draw()  # starts the animation (frame 0), as a window's first draw would
+        up_line = figure.axes[0].lines[1]
+        np.testing.assert_allclose(np.array(up_line.get_data_3d())[:, 0], ride.pose(0.0)[0])
+        plt.close(figure)
+    assert peaks[10**7] < 56e6, peaks  # a tenth of the poses alone; about 0.5 MB measured
+    assert peaks[10**7] < peaks[10] + 2e6, peaks

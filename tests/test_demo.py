@@ -10,7 +10,7 @@ from PIL import Image
 from scipy.integrate import quad
 
 from hermite.__main__ import main
-from hermite.demo import RACE_FRAMES, TOGGLES, Explainer
+from hermite.demo import RACE_FRAMES, SAVED_FILES, TOGGLES, Explainer
 
 
 @pytest.fixture
@@ -225,12 +225,17 @@ def test_inputs_are_copied_and_validated():
 
 
 def test_demo_save_writes_images(tmp_path, capsys):
-    main(["demo", "--save", str(tmp_path)])
-    assert "wrote" in capsys.readouterr().out
+    # --save creates its directory and the missing parents, like mkdir -p
+    target = tmp_path / "missing" / "parents" / "images"
+    main(["demo", "--save", str(target)])
+    assert capsys.readouterr().out.splitlines() == [
+        f"wrote {target / name}" for name in SAVED_FILES
+    ]
+    assert sorted(path.name for path in target.iterdir()) == sorted(SAVED_FILES)  # no probe left
     for name in ("explainer.png", "explainer-toggled.png"):
-        with Image.open(tmp_path / name) as image:
+        with Image.open(target / name) as image:
             assert image.size[0] > 800
-    with Image.open(tmp_path / "race.gif") as gif:
+    with Image.open(target / "race.gif") as gif:
         assert gif.n_frames == RACE_FRAMES
     plt.close("all")
 
@@ -275,8 +280,9 @@ def test_has_display_reads_the_backend_and_the_environment(monkeypatch):
     assert hermite.demo.has_display()
 
 
-def test_car_command_refuses_bad_numbers():
-    with pytest.raises(SystemExit):
-        main(["car", "--frames", "0"])
-    with pytest.raises(SystemExit):
-        main(["car", "--speed", "-2"])
+def test_car_command_refuses_bad_numbers(capsys):
+    for argv in (["car", "--frames", "0"], ["car", "--speed", "-2"]):
+        with pytest.raises(SystemExit) as stop:
+            main(argv)
+        assert stop.value.code == 2
+        assert f"error: {argv[1]}: must" in capsys.readouterr().err

@@ -82,6 +82,13 @@ def esc(text: str) -> str:
     return re.escape(text)
 
 
+def late_follower() -> Follower:
+    """A follower whose clock is near the largest float."""
+    follower = Follower(table2d())
+    follower.time = 1.7e308
+    return follower
+
+
 # Messages print values as Python numbers (``5.0``, never ``np.float64(5.0)``); some patterns
 # stop before a value that depends on the test curve's length.
 CASES = [
@@ -91,6 +98,21 @@ CASES = [
         ValueError,
         esc("`points` must be a rectangular numeric array: "),
         id="validation-ragged-points",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(np.ma.masked_array(TWO, mask=[[0], [1]]), TWO),
+        TypeError,
+        esc("`points` is a masked array, whose mask hermite would silently drop: fill it ")
+        + esc("(`.filled(value)`) or keep the unmasked entries (`.compressed()`) first"),
+        id="validation-masked-array",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0, 0.0], [5e-324, 0.0], [1.0, 0.0]], alpha=1.0),
+        ValueError,
+        esc("`points` are too close together for alpha=1.0: a chord of 5e-324 beside one of ")
+        + esc("1.0 gives knot spacings whose ratio overflows float64; merge the near-duplicate ")
+        + esc("points or use a smaller alpha"),
+        id="tangents-subnormal-knot-spacing",
     ),
     pytest.param(
         lambda: quat.rotate(quat.identity(), [[1.0, 0.0, 0.0], [1.0]]),
@@ -229,6 +251,12 @@ CASES = [
         ValueError,
         esc("`max_turn` must be finite, got inf") + "$",
         id="validation-infinite-max-turn",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), tolerance="1e-10"),
+        TypeError,
+        esc("`tolerance` must be a real number, got '1e-10'"),
+        id="validation-string-frame-tolerance",
     ),
     # -- _validation.py: unit_rows --------------------------------------------------------------
     pytest.param(
@@ -555,6 +583,12 @@ CASES = [
         ValueError,
         esc("`max_turn` must lie in [1e-6, 0.5] radians, got 1.0"),
         id="frames-max-turn-too-large",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), tolerance=0.1),
+        ValueError,
+        esc("`tolerance` must lie in [1e-12, 0.01] radians, got 0.1"),
+        id="frames-tolerance-too-large",
     ),
     pytest.param(
         lambda: FrameTable(ArcLengthTable(catmull_rom([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]))),
@@ -1021,6 +1055,32 @@ CASES = [
         id="follower-negative-dt",
     ),
     pytest.param(
+        lambda: Follower(table2d(), speed=1e300, max_acceleration=1e300).step(1e10),
+        ValueError,
+        esc("the step overflows float64: `speed` 1e+300, `max_acceleration` 1e+300 and `dt` ")
+        + esc("10000000000.0 move beyond the largest float"),
+        id="follower-step-overflows",
+    ),
+    pytest.param(
+        lambda: late_follower().step(1.7e308),
+        ValueError,
+        esc("`dt` 1.7e+308 takes the follower's time past the largest float"),
+        id="follower-time-overflows",
+    ),
+    pytest.param(
+        lambda: DistanceProfile([-1e308, 1e308], [0.0, 1.0]),
+        ValueError,
+        esc("`times` span inf seconds: the duration overflows float64; shift or scale the keys"),
+        id="follower-profile-duration-overflows",
+    ),
+    pytest.param(
+        lambda: DistanceProfile([0.0, 5e-324, 1.0], [0.0, 1.0, 2.0]),
+        ValueError,
+        esc("`times` 0.0 and 5e-324 are too close for `distances` 0.0 and 1.0: the speed ")
+        + esc("between them overflows float64"),
+        id="follower-profile-keys-too-close",
+    ),
+    pytest.param(
         lambda: DistanceProfile([0.0, 1.0, 2.0], [0.0, 1.0]),
         ValueError,
         esc(
@@ -1067,9 +1127,9 @@ CASES = [
         id="edit-point-overflows-tangents",
     ),
     pytest.param(
-        lambda: EditablePath([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], closed=True).remove(1),
+        lambda: EditablePath([[0.0, 0.0], [1.0, 0.0]], closed=True).remove(1),
         ValueError,
-        esc("`index`: removing a point would leave too few (2)"),
+        esc("`index`: removing a point would leave too few (1)"),
         id="edit-remove-too-many",
     ),
     # -- car.py and demo.py: the programs behind python -m hermite car / demo --------------
@@ -1094,13 +1154,14 @@ CASES = [
     pytest.param(
         lambda: car.animation_writer("lap.webm"),
         ValueError,
-        esc("`out` must end in .gif or .mp4, got 'lap.webm'"),
+        esc("`out` cannot be written as an animation: must end in .gif or .mp4, got 'lap.webm'"),
         id="car-unknown-format",
     ),
     pytest.param(
         lambda: without_ffmpeg(lambda: car.animation_writer("lap.mp4")),
         ValueError,
-        esc("`out` asks for an MP4, but ffmpeg is not installed: use a .gif name"),
+        esc("`out` cannot be written as an animation: asks for an MP4, but ffmpeg is not ")
+        + esc("installed: use a .gif name"),
         id="car-mp4-without-ffmpeg",
     ),
     pytest.param(

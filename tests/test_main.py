@@ -7,8 +7,10 @@ import sys
 
 import numpy as np
 
+from hermite.__main__ import main
 
-def test_main_prints_points_on_the_path():
+
+def test_main_prints_points_on_the_path(capsys):
     run = subprocess.run(
         [sys.executable, "-m", "hermite"], capture_output=True, text=True, check=True, timeout=600
     )
@@ -20,6 +22,9 @@ def test_main_prints_points_on_the_path():
     np.testing.assert_allclose(rows[0, 1:], [0.0, 0.0, 0.0], atol=5e-5)
     np.testing.assert_allclose(rows[-1, 1:], [0.0, 0.0, 0.0], atol=5e-5)
     np.testing.assert_allclose(rows[4, 1:], [4.0, 1.0, 0.5], atol=5e-5)
+    # `path` is the default command: the same lines, here printed in this process
+    main(["path"])
+    assert capsys.readouterr().out == run.stdout
 
 
 def test_readme_example_runs():

@@ -1,23 +1,61 @@
 """``python -m hermite``: the explainer, the car, or a printed path.
 
 - ``python -m hermite demo [--save DIR]``: the interactive explainer (:mod:`hermite.demo`);
-  with ``--save``, or where no window can open, it writes images to ``DIR`` instead.
-- ``python -m hermite car [--out car.gif] [--mode up_vector]``: the car on the 3D track
-  (:mod:`hermite.car`), live in a window or written to a GIF or MP4.
+  with ``--save``, or where no window can open, it writes images to ``DIR`` instead
+  (``hermite-demo`` by default). ``DIR`` and any missing parent directories are created.
+- ``python -m hermite car [--out FILE] [--mode up_vector] [--frames N] [--speed V]``: the car
+  on the 3D track (:mod:`hermite.car`), live in a window or written to ``FILE``, a ``.gif`` or
+  an ``.mp4`` (which needs ffmpeg); missing parent directories of ``FILE`` are created.
+  ``N`` is at most ``MAX_FRAMES`` (100,000), and at most ``MAX_GIF_FRAMES`` (1,000) for a GIF;
+  ``V`` lies in ``SPEED_RANGE`` (0.01 to 10,000 m/s).
 - ``python -m hermite`` or ``python -m hermite path``: print points along a Catmull-Rom path.
 
 The first two need matplotlib: ``pip install 'hermite[demo]'``.
+
+Errors never show a traceback: the program prints one line naming the argument and the
+problem, ``python -m hermite car: error: --out: ...``, on standard error, and exits with
+
+- status 2 for a usage error: a bad argument value, found before any work is done. Besides
+  argparse's own checks (which also print the usage line first), these are frame counts and
+  speeds out of range, output names that are neither ``.gif`` nor ``.mp4``, an MP4 without
+  ffmpeg, and output places that cannot be written: the output directory is created and a
+  probe file made and removed in it before anything is computed or drawn, so a path under a
+  regular file, an existing file given as ``--save``, an existing directory given as
+  ``--out`` or a place the system refuses (read-only, ``/sys``) fails at once;
+- status 1 when writing fails after the work has begun (a full disk, a device that refuses the
+  data, ffmpeg failing).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
+import tempfile
 from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
 from hermite import catmull_rom
 from hermite.frames import FrameMode
+
+# Window and MP4 output draw frame by frame in constant memory, so this bounds time: at about
+# 0.1 s per frame drawn it is hours of drawing, and at the default speed 10,000 frames a second,
+# past any screen's rate.
+MAX_FRAMES = 100_000
+# matplotlib's GIF writer keeps every frame (about 2 MB each at the car's 700 x 600 pixels) in
+# memory until it writes the file at the end: 1,000 frames (a 60 fps lap at the default speed
+# fits) is about 2 GB.
+MAX_GIF_FRAMES = 1_000
+# metres per second: the lap time (147 m / speed) and frame rate stay far from overflow
+SPEED_RANGE = (0.01, 10_000.0)
+_EXIT_STATUS = (
+    "Errors print one line and no traceback. Exit status: 2 for a bad argument, found before "
+    "any work (the output place is checked, and its missing directories created, before the "
+    "first frame is drawn); 1 when writing fails after the work has begun."
+)
 
 
 def print_path() -> None:
@@ -44,70 +82,174 @@ def _use_window(wanted: bool) -> bool:
     return False
 
 
-def run_demo(save: str | None) -> None:
+def output_problem(directory: str | Path, names: Sequence[str]) -> str | None:
+    """Why the files ``names`` cannot be written in ``directory``, or ``None`` if they can.
+
+    Creates ``directory`` and its missing parents, then makes and removes a probe file in it
+    and opens (without truncating) those of ``names`` that exist, so that what the system
+    refuses shows before any work rather than after it. The problem is a phrase such as
+    ``"'notes.txt' is a file, not a directory"``.
+    """
+    folder = Path(directory)
+    try:
+        for place in (folder, *folder.parents):
+            if place.is_dir():
+                break
+            if place.is_file():
+                return f"{str(place)!r} is a file, not a directory"
+            if place.is_symlink() or place.exists():
+                return f"{str(place)!r} is not a directory"
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        return f"cannot create the directory {str(folder)!r}: {error.strerror or error}"
+    targets = [folder / name for name in names]
+    for target in targets:
+        if target.is_dir():
+            return f"{str(target)!r} is a directory"
+    try:
+        handle, probe = tempfile.mkstemp(prefix=".hermite-probe-", dir=folder)
+        os.close(handle)
+        os.remove(probe)
+    except OSError as error:
+        return f"cannot write in {str(folder)!r}: {error.strerror or error}"
+    for target in targets:
+        try:
+            if target.exists():
+                os.close(os.open(target, os.O_WRONLY | os.O_APPEND | os.O_NONBLOCK))
+        except OSError as error:
+            return f"cannot write {str(target)!r}: {error.strerror or error}"
+    return None
+
+
+def _fail(parser: argparse.ArgumentParser, message: str) -> NoReturn:
+    """Exit with status 1 and one line: a failure while writing, not a usage error."""
+    parser.exit(1, f"{parser.prog}: error: {message}\n")
+
+
+def run_demo(parser: argparse.ArgumentParser, save: str | None) -> None:
     """Open the explainer, or write it to ``save`` (or where no window can open)."""
+    from hermite.demo import SAVED_FILES
+
+    if save == "":
+        parser.error("--save: must not be empty: name a directory")
     window = _use_window(save is None)
+    if not window and save is None:
+        save = "hermite-demo"
+        print("no display: writing the explainer to image files instead")
+    if save is not None:
+        problem = output_problem(save, SAVED_FILES)
+        if problem is not None:
+            parser.error(f"--save: {problem}")
     import matplotlib.pyplot as plt
 
     from hermite.demo import Explainer
 
     explainer = Explainer()
-    if window:
+    if save is None:
         timer = explainer.start_animation()
         plt.show()
         timer.stop()
         return
-    if save is None:
-        save = "hermite-demo"
-        print("no display: writing the explainer to image files instead")
-    for path in explainer.save(save):
+    try:
+        written = explainer.save(save)
+    except (OSError, subprocess.CalledProcessError) as error:
+        _fail(parser, f"--save: writing to {save!r} failed: {error}")
+    for path in written:
         print(f"wrote {path}")
 
 
-def run_car(out: str | None, mode: FrameMode, n_frames: int, speed: float) -> None:
+def run_car(
+    parser: argparse.ArgumentParser, out: str | None, mode: FrameMode, n_frames: int, speed: float
+) -> None:
     """Drive the car for a lap, in a window or into the animation file ``out``."""
+    from hermite.car import animation_problem
+
+    if out is not None:
+        problem = animation_problem(out)
+        if problem is not None:
+            parser.error(f"--out: {problem}")
     window = _use_window(out is None)
+    if not window and out is None:
+        out = "car.gif"
+        print("no display: writing the animation to a file instead")
+    if out is not None:
+        if out.lower().endswith(".gif") and n_frames > MAX_GIF_FRAMES:
+            parser.error(
+                f"--frames: at most {MAX_GIF_FRAMES} frames for a GIF, which holds every frame "
+                f"in memory until it is written, got {n_frames} (an .mp4 takes {MAX_FRAMES})"
+            )
+        target = Path(out)
+        problem = output_problem(target.parent, [target.name])
+        if problem is not None:
+            parser.error(f"--out: {problem}")
     import matplotlib.pyplot as plt
 
     from hermite.car import CarRide, animate, animation_writer
 
     ride = CarRide(speed=speed, mode=mode)
-    if not window and out is None:
-        out = "car.gif"
-        print("no display: writing the animation to a file instead")
     # real time: the lap takes as long on screen as at `speed`
     writer = None if out is None else animation_writer(out, max(1, round(n_frames / ride.lap_time)))
     animation = animate(ride, n_frames=n_frames)
     if out is None:
         plt.show()
-    else:
+        return
+    try:
         animation.save(out, writer=writer)
+    except (OSError, subprocess.CalledProcessError) as error:
+        _fail(parser, f"--out: writing {out!r} failed: {error}")
     print(f"wrote {out}: {n_frames} frames, one {ride.table.length:.1f} m lap at {speed} m/s")
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Parse the command line and run the chosen program."""
-    parser = argparse.ArgumentParser(prog="python -m hermite", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m hermite", description=__doc__.splitlines()[0], epilog=_EXIT_STATUS
+    )
     commands = parser.add_subparsers(dest="command")
-    demo = commands.add_parser("demo", help="the interactive Hermite spline explainer")
-    demo.add_argument("--save", metavar="DIR", help="write images to DIR instead of a window")
-    car = commands.add_parser("car", help="a car driving along a closed 3D track")
-    car.add_argument("--out", metavar="FILE", help="write the lap to FILE (.gif or .mp4)")
+    demo = commands.add_parser(
+        "demo", help="the interactive Hermite spline explainer", epilog=_EXIT_STATUS
+    )
+    demo.add_argument(
+        "--save",
+        metavar="DIR",
+        help="write images to DIR instead of a window; DIR and missing parents are created",
+    )
+    car = commands.add_parser(
+        "car", help="a car driving along a closed 3D track", epilog=_EXIT_STATUS
+    )
+    car.add_argument(
+        "--out",
+        metavar="FILE",
+        help="write the lap to FILE (.gif, or .mp4 with ffmpeg); missing parents are created",
+    )
     car.add_argument(
         "--mode", choices=["rotation_minimizing", "up_vector"], default="rotation_minimizing"
     )
-    car.add_argument("--frames", type=int, default=150, help="frames per lap (default 150)")
-    car.add_argument("--speed", type=float, default=15.0, help="metres per second (default 15)")
+    car.add_argument(
+        "--frames",
+        type=int,
+        default=150,
+        help=f"frames per lap (default 150, at most {MAX_FRAMES}; {MAX_GIF_FRAMES} for a GIF)",
+    )
+    car.add_argument(
+        "--speed",
+        type=float,
+        default=15.0,
+        help=f"metres per second (default 15, from {SPEED_RANGE[0]:g} to {SPEED_RANGE[1]:g})",
+    )
     commands.add_parser("path", help="print points along a Catmull-Rom path (the default)")
     arguments = parser.parse_args(argv)
     if arguments.command == "demo":
-        run_demo(arguments.save)
+        run_demo(demo, arguments.save)
     elif arguments.command == "car":
         if arguments.frames < 1:
-            parser.error(f"--frames must be at least 1, got {arguments.frames}")
-        if not 0.0 < arguments.speed < float("inf"):
-            parser.error(f"--speed must be positive and finite, got {arguments.speed}")
-        run_car(arguments.out, arguments.mode, arguments.frames, arguments.speed)
+            car.error(f"--frames: must be at least 1, got {arguments.frames}")
+        if arguments.frames > MAX_FRAMES:
+            car.error(f"--frames: at most {MAX_FRAMES} frames a lap, got {arguments.frames}")
+        low, high = SPEED_RANGE
+        if not low <= arguments.speed <= high:
+            car.error(f"--speed: must lie in [{low:g}, {high:g}] m/s, got {arguments.speed}")
+        run_car(car, arguments.out, arguments.mode, arguments.frames, arguments.speed)
     else:
         print_path()
 

@@ -35,6 +35,7 @@ __all__ = [
     "CAR_SHAPE",
     "CarRide",
     "animate",
+    "animation_problem",
     "animation_writer",
     "car_vertices",
     "demo_track",
@@ -188,6 +189,9 @@ def animate(ride: CarRide, n_frames: int = 120, scale: float = 2.0) -> FuncAnima
     """One lap of ``ride`` as a matplotlib animation of ``n_frames`` frames.
 
     The figure shows the track, the car, and the car's up axis as a short line above its roof.
+    Frame ``k`` shows the car at time ``k * ride.lap_time / n_frames``; its pose is computed
+    when the frame is drawn, so neither memory nor the time to build the animation grows with
+    ``n_frames``.
     """
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation
@@ -208,32 +212,61 @@ def animate(ride: CarRide, n_frames: int = 120, scale: float = 2.0) -> FuncAnima
     ax.set_ylabel("y (m)")
     ax.set_title(f"hermite: a car on a closed track ({ride.mode.replace('_', '-')} frames)")
 
-    times = np.arange(n_frames) * (ride.lap_time / n_frames)
-    positions, orientations = ride.pose(times)
-    every_vertex = car_vertices(positions, orientations, scale)
-    ups = positions + 3 * scale * to_matrix(orientations)[:, :, 2]
-    car = draw_car(ax, positions[0], orientations[0], scale)
-    (up_line,) = ax.plot(*np.stack([positions[0], ups[0]], axis=1), color="tab:blue")
+    # each frame's pose is computed when that frame is drawn: memory does not grow with n_frames
+    step = ride.lap_time / n_frames
+    position, orientation = ride.pose(0.0)
+    car = draw_car(ax, position, orientation, scale)
+    (up_line,) = ax.plot(*_up_segment(position, orientation, scale), color="tab:blue")
 
     def show(frame: int) -> tuple[Any, ...]:
-        car.set_verts([every_vertex[frame][list(face)] for face in CAR_FACES])
-        up_line.set_data_3d(*np.stack([positions[frame], ups[frame]], axis=1))
+        position, orientation = ride.pose(frame * step)
+        vertices = car_vertices(position, orientation, scale)
+        car.set_verts([vertices[list(face)] for face in CAR_FACES])
+        up_line.set_data_3d(*_up_segment(position, orientation, scale))
         return car, up_line
 
-    return FuncAnimation(figure, show, frames=n_frames, interval=1000 * ride.lap_time / n_frames)
+    return FuncAnimation(
+        figure, show, frames=n_frames, interval=1000 * step, cache_frame_data=False
+    )
+
+
+def _up_segment(position: FloatArray, orientation: FloatArray, scale: float) -> FloatArray:
+    """The car's up axis as a line from its origin: x, y and z rows of the two ends."""
+    up = position + 3 * scale * to_matrix(orientation)[..., 2]
+    return np.stack([position, up], axis=1)
+
+
+def animation_problem(out: str) -> str | None:
+    """Why no animation can be written to a file named ``out``, or ``None`` if one can.
+
+    The checks of :func:`animation_writer`, made without a figure: the name must end in
+    ``.gif`` or ``.mp4`` (any case), and an MP4 needs ffmpeg. The problem is a phrase such as
+    ``"must end in .gif or .mp4, got 'car.png'"``; the file system is not consulted.
+    """
+    from matplotlib import animation as writers
+
+    if not out:
+        return "must not be empty: name a .gif or .mp4 file"
+    if out.lower().endswith(".gif"):
+        return None
+    if out.lower().endswith(".mp4"):
+        if writers.FFMpegWriter.isAvailable():
+            return None
+        return "asks for an MP4, but ffmpeg is not installed: use a .gif name"
+    return f"must end in .gif or .mp4, got {out!r}"
 
 
 def animation_writer(out: str, fps: int = 30) -> Any:
     """The matplotlib writer for ``out``: Pillow for a GIF, ffmpeg for an MP4.
 
-    Raises ``ValueError`` for any other name, or an MP4 without ffmpeg, before any drawing.
+    Raises ``ValueError`` for any other name, or an MP4 without ffmpeg, before any drawing
+    (:func:`animation_problem` says why without raising).
     """
     from matplotlib import animation as writers
 
+    problem = animation_problem(out)
+    if problem is not None:
+        raise ValueError(f"`out` cannot be written as an animation: {problem}")
     if out.lower().endswith(".gif"):
         return writers.PillowWriter(fps=fps)
-    if out.lower().endswith(".mp4"):
-        if not writers.FFMpegWriter.isAvailable():
-            raise ValueError("`out` asks for an MP4, but ffmpeg is not installed: use a .gif name")
-        return writers.FFMpegWriter(fps=fps)
-    raise ValueError(f"`out` must end in .gif or .mp4, got {out!r}")
+    return writers.FFMpegWriter(fps=fps)

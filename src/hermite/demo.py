@@ -44,7 +44,14 @@ if TYPE_CHECKING:
 
     from hermite._validation import FloatArray
 
-__all__ = ["DEFAULT_POINTS", "TOGGLES", "Explainer", "distance_error", "has_display"]
+__all__ = [
+    "DEFAULT_POINTS",
+    "SAVED_FILES",
+    "TOGGLES",
+    "Explainer",
+    "distance_error",
+    "has_display",
+]
 
 # The opening curve: a hook and a long straight run, so that uniform t visibly changes speed.
 DEFAULT_POINTS = np.array([[0.0, 0.0], [1.5, 2.5], [3.5, 2.8], [4.0, 0.8], [8.0, 1.5]])
@@ -52,6 +59,9 @@ DEFAULT_POINTS.flags.writeable = False
 
 # Check-box labels, in the order they are drawn.
 TOGGLES = ("control points", "tangent handles", "velocity vectors", "table samples")
+
+# The files Explainer.save writes into its directory, in the order it writes them.
+SAVED_FILES = ("explainer.png", "explainer-toggled.png", "race.gif")
 
 PICK_RADIUS = 10.0  # pixels: how close a press must be to grab a point or a handle
 RACE_FRAMES = 120  # frames per lap of the race between uniform t and uniform distance
@@ -468,8 +478,9 @@ class Explainer:
         return timer
 
     def save(self, directory: str | Path, race_frames: int = RACE_FRAMES) -> list[Path]:
-        """Write the explainer to ``directory``: two PNGs and the race as a GIF.
+        """Write the explainer to ``directory`` (created with its parents if missing).
 
+        The files are ``SAVED_FILES``, two PNGs and the race as a GIF:
         ``explainer.png`` is the figure as it opens; ``explainer-toggled.png`` has the handles
         and velocity vectors hidden and the table at 4 samples per segment; ``race.gif`` plays
         ``race_frames`` frames of the two markers. Returns the paths written.
@@ -479,7 +490,7 @@ class Explainer:
 
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
-        written = [out / "explainer.png", out / "explainer-toggled.png", out / "race.gif"]
+        written = [out / name for name in SAVED_FILES]
         self.figure.savefig(written[0], dpi=90)
         visible, samples = dict(self.visible), self.samples_per_segment
         for label in ("tangent handles", "velocity vectors"):
