@@ -1013,3 +1013,31 @@ def test_bad_tolerance(tolerance):
 def test_tolerance_must_be_a_real_number(tolerance):
     with pytest.raises(TypeError, match="`tolerance`"):
         FrameTable(table_of("helix"), tolerance=tolerance)
+
+
+# -- up parallel to the first tangent (documented in FrameTable's `up`) ----------------------
+
+
+@pytest.mark.parametrize("mode", FRAME_MODES)
+@pytest.mark.parametrize(
+    ("start", "up", "expected"),
+    [
+        ((0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)),  # climbing +Z, default up: +X
+        ((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), (1.0, 0.0, 0.0)),  # antiparallel: the same rule
+        ((1.0, 0.0, 0.0), (2.0, 0.0, 0.0), (0.0, 1.0, 0.0)),  # along +X: the y axis
+        ((0.0, 1.0, 1.0), (0.0, 3.0, 3.0), (1.0, 0.0, 0.0)),  # x is least aligned
+    ],
+)
+def test_up_parallel_to_the_first_tangent_starts_on_the_least_aligned_axis(
+    start, up, expected, mode
+):
+    direction = np.array(start) / np.linalg.norm(start)
+    bend = np.cross(direction, expected)  # the curve turns away from the start direction later
+    points = [np.zeros(3), 2.0 * direction, 4.0 * direction, 5.0 * direction + bend]
+    tangents = [direction, direction, direction, direction]
+    table = ArcLengthTable(HermiteSpline(points, tangents))
+    frames = FrameTable(table, mode=mode, up=up)
+    tangent, normal, _ = frames.frames_by_distance(0.0)
+    np.testing.assert_allclose(tangent, direction, rtol=0, atol=TOL)
+    # (Frenet: the first segment is straight, so it starts by the same rule and carries it)
+    np.testing.assert_allclose(normal, expected, rtol=0, atol=TOL)

@@ -168,7 +168,7 @@ def rotation_angle(q, r):
     return 2.0 * float(np.arccos(min(1.0, abs(float(np.dot(q, r))))))
 
 
-@pytest.mark.parametrize("mode", ["rotation_minimizing", "up_vector"])
+@pytest.mark.parametrize("mode", ["rotation_minimizing", "up_vector", "frenet"])
 def test_frames_are_continuous_into_every_zero_speed_knot(case, mode):
     name, spline, table = case
     if spline.dim != 3:

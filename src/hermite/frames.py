@@ -126,6 +126,10 @@ class FrameTable:
     up : array_like, shape (3,), default (0, 0, 1)
         World up: the first normal of rotation-minimizing and Frenet-fallback frames is ``up``
         made perpendicular to the first tangent; ``"up_vector"`` frames follow it everywhere.
+        Where ``up`` is parallel (or antiparallel) to the first tangent, to within ``1e-9``,
+        the first normal is instead the world axis least aligned with that tangent (the first
+        of x, y, z on a tie) made perpendicular to it: a straight climb up +Z with the default
+        ``up`` starts with normal +X.
     forward_axis, up_axis : array_like, shape (3,), default (1, 0, 0) and (0, 0, 1)
         The body's forward and up axes, perpendicular (Godot: forward (0, 0, -1), up (0, 1, 0)).
     roll : tuple of array_like, optional
@@ -275,13 +279,47 @@ class FrameTable:
             curvature = self._table.sample_by_distance(d, nu=2)
             size = np.linalg.norm(curvature, axis=-1)
             threshold = self._curvature_threshold or 0.0
-            return perpendicular(curvature, tangents), size > threshold
+            normals, valid = perpendicular(curvature, tangents), size > threshold
+            self._principal_normals_at_rest(d, tangents, normals, valid)
+            return normals, valid
         if self._mode == "up_vector":
             across = np.linalg.norm(np.cross(tangents, self._up), axis=-1)
             return perpendicular(np.broadcast_to(self._up, tangents.shape), tangents), (
                 across > _PARALLEL
             )
         return np.zeros_like(tangents), np.zeros(d.shape, dtype=bool)
+
+    def _principal_normals_at_rest(
+        self,
+        d: FloatArray,
+        tangents: FloatArray,
+        normals: FloatArray,
+        valid: npt.NDArray[np.bool_],
+    ) -> None:
+        """Frenet normals at knots where the speed is zero: the limit of the principal normal.
+
+        There the curvature is infinite (the table's curvature vector is zero by convention),
+        but the principal normal has a limit. With a = P'' and b = P''' at the knot,
+        P'(t0 + h) ~ a h + b h^2 / 2 and the part of P'' across the tangent is ~ (h / 2) times
+        the part of b across a, so the limit is +(that part) leaving the knot and -(it)
+        arriving at it (the end of an open curve), where the tangent is -a / |a|.
+        """
+        at_rest = np.flatnonzero(~valid)
+        if at_rest.size == 0:
+            return
+        spline = self._table.spline
+        u = self._table.param_at(d[at_rest])
+        first, second, third = (spline(u, nu=nu) for nu in (1, 2, 3))
+        stopped = np.all(first == 0.0, axis=-1) & np.any(second != 0.0, axis=-1)
+        along = np.sum(third * tangents[at_rest], axis=-1, keepdims=True)
+        across = third - along * tangents[at_rest]
+        size = np.linalg.norm(across, axis=-1)
+        keep = stopped & (size > 1e-12 * np.linalg.norm(third, axis=-1))
+        arriving = (u == spline.n_segments) & (not spline.closed)
+        sign = np.where(arriving, -1.0, 1.0)[:, np.newaxis]
+        rows = at_rest[keep]
+        normals[rows] = perpendicular(sign[keep] * across[keep], tangents[rows])
+        valid[rows] = True
 
     def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
         table = self._table
