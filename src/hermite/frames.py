@@ -97,6 +97,12 @@ _EPS = float(np.finfo(np.float64).eps)
 # no interval gets more than this many times its pilot steps (cusps, where the tangent reverses
 # and no step is small enough, would otherwise ask for millions); max_error then says so
 _MAX_REFINE = 64
+# and none gets more than a node per _DENSEST_TURN of tangent turn (with at least
+# _DENSEST_STEPS): twice the density of the fixed 0.005-rad spacing this replaced. On short
+# paths the tolerance is met well below it; on long ones (thousands of segments share one
+# angle budget) it bounds memory, and max_error reports the larger error honestly.
+_DENSEST_TURN = 0.0025
+_DENSEST_STEPS = 32
 
 
 def _unit(vector: npt.ArrayLike, name: str) -> FloatArray:
@@ -138,7 +144,10 @@ class FrameTable:
     tolerance : float, default 1e-10
         Bound, in radians within [1e-12, 1e-2], on the angle error of the rotation-minimizing
         transport (and of the carried parts of the other modes); the nodes are placed by the
-        error estimate (see the module notes), reported by :attr:`max_error`.
+        error estimate (see the module notes), reported by :attr:`max_error`. Nodes are never
+        denser than one per 0.0025 rad of tangent turn (at least 32 per arc-length interval):
+        on long paths (thousands of segments sharing one angle budget) that bound keeps the
+        memory in check, and :attr:`max_error` can then exceed ``tolerance``.
     max_turn : float, optional
         If given, also the largest turn of the tangent, in radians within [1e-6, 0.5], from
         one frame node to the next (averaged over each interval of the arc-length table).
@@ -396,6 +405,8 @@ class FrameTable:
     ) -> npt.NDArray[np.intp]:
         """Steps per interval: the allocation for ``tolerance``, capped, then ``max_turn``."""
         steps = np.minimum(np.ceil(_allocate(local, pilot, tolerance)), _MAX_REFINE * pilot)
+        densest = np.maximum(_DENSEST_STEPS, np.ceil(turns / _DENSEST_TURN))
+        steps = np.maximum(np.minimum(steps, densest), pilot)
         if max_turn is not None:
             steps = np.maximum(steps, np.ceil(turns / max_turn))
         return steps.astype(np.intp)
