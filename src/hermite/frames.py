@@ -98,11 +98,11 @@ _EPS = float(np.finfo(np.float64).eps)
 # and no step is small enough, would otherwise ask for millions); max_error then says so
 _MAX_REFINE = 64
 # and none gets more than a node per _DENSEST_TURN of tangent turn (with at least
-# _DENSEST_STEPS): twice the density of the fixed 0.005-rad spacing this replaced. On short
+# _DENSEST_STEPS): about three times the density of the fixed 0.005-rad spacing it replaced. On short
 # paths the tolerance is met well below it; on long ones (thousands of segments share one
 # angle budget) it bounds memory, and max_error reports the larger error honestly.
-_DENSEST_TURN = 0.0025
-_DENSEST_STEPS = 32
+_DENSEST_TURN = 0.0015
+_DENSEST_STEPS = 48
 
 
 def _unit(vector: npt.ArrayLike, name: str) -> FloatArray:
@@ -145,7 +145,7 @@ class FrameTable:
         Bound, in radians within [1e-12, 1e-2], on the angle error of the rotation-minimizing
         transport (and of the carried parts of the other modes); the nodes are placed by the
         error estimate (see the module notes), reported by :attr:`max_error`. Nodes are never
-        denser than one per 0.0025 rad of tangent turn (at least 32 per arc-length interval):
+        denser than one per 0.0015 rad of tangent turn (at least 48 per arc-length interval):
         on long paths (thousands of segments sharing one angle budget) that bound keeps the
         memory in check, and :attr:`max_error` can then exceed ``tolerance``.
     max_turn : float, optional
