@@ -98,9 +98,9 @@ _EPS = float(np.finfo(np.float64).eps)
 # and no step is small enough, would otherwise ask for millions); max_error then says so
 _MAX_REFINE = 64
 # and none gets more than a node per _DENSEST_TURN of tangent turn (with at least
-# _DENSEST_STEPS): about three times the density of the fixed 0.005-rad spacing it replaced. On short
-# paths the tolerance is met well below it; on long ones (thousands of segments share one
-# angle budget) it bounds memory, and max_error reports the larger error honestly.
+# _DENSEST_STEPS): about three times the density of the fixed 0.005-rad spacing it replaced.
+# On short paths the tolerance is met well below it; on long ones (thousands of segments share
+# one angle budget) it bounds memory, and max_error reports the larger error honestly.
 _DENSEST_TURN = 0.0015
 _DENSEST_STEPS = 48
 
