@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
+from numpy.polynomial import chebyshev
 
 from hermite._validation import FloatArray
 
@@ -17,6 +18,7 @@ __all__ = [
     "perpendicular",
     "propagate_normals",
     "query_frames",
+    "query_rmf",
     "rotate_about",
 ]
 
@@ -81,6 +83,14 @@ def propagate_normals(
             )
         out[k] = _orthonormal(normal, tangents[k])
 
+
+EPS = float(np.finfo(np.float64).eps)
+# Rotation-minimizing pieces: the helper h keeps |h . T| at or below RMF_HELPER_LIMIT on its
+# piece; pieces halve at most RMF_MAX_DEPTH times per segment; a piece whose Chebyshev tail is
+# within RMF_NOISE eps of its largest rate is at the rounding floor (halving will not help).
+RMF_HELPER_LIMIT = 0.9
+RMF_MAX_DEPTH = 30
+RMF_NOISE = 32.0
 
 # Frame modes as the query kernels number them.
 ROTATION_MINIMIZING, FRENET, UP_VECTOR = 0, 1, 2
@@ -197,4 +207,39 @@ def query_frames(
     normals = rotate_about(normals, tangents, angles)
     binormals = _cross_rows(tangents, normals)
     frames[:] = np.stack([tangents, normals, binormals], axis=1)
+    quaternions[:] = matrix_quaternions(np.swapaxes(frames, 1, 2) @ body.T)
+
+
+def query_rmf(
+    bounds: FloatArray,
+    helpers: FloatArray,
+    series: FloatArray,
+    offsets: npt.NDArray[np.int64],
+    u: FloatArray,
+    tangents: FloatArray,
+    angles: FloatArray,
+    body: FloatArray,
+    frames: FloatArray,
+    quaternions: FloatArray,
+) -> None:
+    """Rotation-minimizing frames and body quaternions at parameters ``u`` (m,).
+
+    Piece ``p`` covers the parameters ``bounds[p]`` (increasing, in order); on it the normal is
+    ``cos(phi) R + sin(phi) S`` with ``R`` the helper ``helpers[p]`` made perpendicular to the
+    unit tangent (``tangents``, the table's at each query), ``S = T x R``, and ``phi`` the
+    Chebyshev series ``series[offsets[p]:offsets[p + 1]]`` in the piece's variable ``x`` in [-1, 1]. Then the ``angles``
+    (roll and holonomy) about ``T``, and the quaternions as :func:`query_frames`.
+    """
+    piece = np.clip(np.searchsorted(bounds[:, 0], u, side="right") - 1, 0, bounds.shape[0] - 1)
+    a, b = bounds[piece, 0], bounds[piece, 1]
+    x = np.clip(2.0 * (u - a) / (b - a) - 1.0, -1.0, 1.0)
+    phi = np.array(
+        [chebyshev.chebval(x[q], series[offsets[p] : offsets[p + 1]]) for q, p in enumerate(piece)]
+    )
+    h = helpers[piece]
+    r = perpendicular(h, tangents)
+    s = _cross_rows(tangents, r)
+    normals = np.cos(phi)[:, np.newaxis] * r + np.sin(phi)[:, np.newaxis] * s
+    normals = rotate_about(normals, tangents, angles)
+    frames[:] = np.stack([tangents, normals, _cross_rows(tangents, normals)], axis=1)
     quaternions[:] = matrix_quaternions(np.swapaxes(frames, 1, 2) @ body.T)

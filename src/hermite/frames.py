@@ -156,9 +156,11 @@ class FrameTable:
 
     __slots__ = (
         "_body",
+        "_bounds",
         "_closed",
         "_curvature_threshold",
         "_exact",
+        "_helpers",
         "_holonomy",
         "_length",
         "_max_error",
@@ -167,8 +169,10 @@ class FrameTable:
         "_node_normals",
         "_node_positions",
         "_node_tangents",
+        "_offsets",
         "_options",
         "_roll",
+        "_series",
         "_table",
         "_twist",
         "_up",
@@ -224,7 +228,16 @@ class FrameTable:
             else as_real(curvature_threshold, "curvature_threshold")
         )
         self._roll = self._roll_spline(roll)
-        self._build_nodes(bound, turn)
+        empty = read_only(np.empty((0, 3)))
+        self._bounds, self._helpers = read_only(np.empty((0, 2))), empty
+        self._series, self._offsets = read_only(np.empty(0)), read_only(np.zeros(1, np.int64))
+        self._node_distances = read_only(np.empty(0))
+        self._node_positions = self._node_tangents = self._node_normals = empty
+        self._twist, self._exact = read_only(np.empty(0)), read_only(np.empty(0, dtype=bool))
+        if self._mode == "rotation_minimizing":
+            self._build_pieces(bound)
+        else:
+            self._build_nodes(bound, turn)
 
     # -- construction --------------------------------------------------------------------------
 
@@ -282,6 +295,33 @@ class FrameTable:
                 across > _PARALLEL
             )
         return np.zeros_like(tangents), np.zeros(d.shape, dtype=bool)
+
+    def _first_normal(self, tangent: FloatArray) -> FloatArray:
+        """World up made perpendicular to the first tangent (any perpendicular if parallel)."""
+        if np.linalg.norm(np.cross(tangent, self._up)) <= _PARALLEL:
+            return _any_perpendicular(tangent)
+        return perpendicular(self._up, tangent)
+
+    def _build_pieces(self, tolerance: float) -> None:
+        """Rotation-minimizing frames: the angle from each piece's reference frame, integrated.
+
+        See the module notes. The kernel returns the pieces and, per table, the summed error
+        estimates, the piece count and the normal arriving at the end.
+        """
+        table = self._table
+        coefficients = unpack(table._buffer)[0]
+        first_tangent = table.sample_by_distance(0.0, nu=1)
+        start = self._first_normal(first_tangent)
+        bounds, helpers, series, offsets, stats = _frames_kernels.build_rmf(
+            coefficients, start, 0.9 * tolerance
+        )
+        self._bounds, self._helpers = read_only(bounds), read_only(helpers)
+        self._series, self._offsets = read_only(series), read_only(offsets)
+        pieces = int(stats[1])
+        self._max_error = min(float(stats[0]) + _rmf_rounding(pieces), math.pi)
+        self._holonomy = 0.0
+        if self._closed:
+            self._holonomy = float(_signed_angle(stats[4:7], start, first_tangent))
 
     def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
         table = self._table
@@ -521,12 +561,20 @@ class FrameTable:
                 table.sample_by_distance(flat, nu=2) if self._mode == "frenet" else tangents
             )
         angles = np.zeros(flat.shape)
+        if self._mode == "rotation_minimizing":
+            params = table.param_at(flat)
         if self._closed:
             angles += self._holonomy * flat / self._length
         if self._roll is not None:
             angles += self._roll(flat) if callable(self._roll) else self._roll
         frames = np.empty((flat.size, 3, 3))
         quaternions = np.empty((flat.size, 4))
+        if self._mode == "rotation_minimizing":
+            _frames_kernels.query_rmf(
+                self._bounds, self._helpers, self._series, self._offsets, params, tangents, angles,
+                self._body, frames, quaternions,
+            )  # fmt: skip
+            return frames, quaternions, shape
         _frames_kernels.query_frames(
             self._node_distances, self._node_positions, self._node_tangents,
             self._node_normals, self._twist, self._exact, _MODE_CODES[self._mode], self._up,
@@ -542,6 +590,11 @@ class FrameTable:
         """
         distances = as_float_array(d, "d")
         return self._table.sample_by_distance(distances), self.orientation_by_distance(distances)
+
+
+def _rmf_rounding(pieces: int) -> float:
+    """Allowance for the rounding of the rotation-minimizing angle over ``pieces`` pieces."""
+    return 16.0 * _EPS * (1.0 + math.sqrt(pieces))
 
 
 def _signed_angle(a: FloatArray, b: FloatArray, axis: FloatArray) -> FloatArray:
