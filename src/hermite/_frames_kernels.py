@@ -380,11 +380,12 @@ def build_rmf(
 
     Each segment (point segments skipped) is halved until, on each piece, the helper stays
     within RMF_HELPER_LIMIT of every sampled tangent and the tail of the degree-16 Chebyshev
-    interpolant of the angle's rate, ``2 half (|a15| + |a16|)``, is within an eighth of the
-    piece's allowance ``tolerance (b - a) / n_segments`` (or at the rounding floor). The
-    integral's series (18 coefficients) is then cut after the fewest terms that keep the tail
-    estimate plus the dropped coefficients' magnitudes within the allowance; that sum is the
-    piece's estimate. ``series[offsets[p]:offsets[p + 1]]`` is piece ``p``'s angle; its first
+    interpolant of the angle's rate, ``2 half (|a15| + |a16|)``, is within the piece's share
+    ``tolerance (b - a) / (4 n_segments)`` (or at the rounding floor): these errors carry on
+    along the curve and are summed. The integral's series (18 coefficients) is then cut after
+    the fewest terms whose dropped magnitudes, doubled, stay within ``tolerance / 2`` and whose
+    derivative stays within ``8 tolerance`` per unit parameter, and corrected to keep its end
+    values: those errors stay inside their piece, and the largest is reported. ``series[offsets[p]:offsets[p + 1]]`` is piece ``p``'s angle; its first
     coefficient carries the angle from the piece's reference normal to the normal arriving
     (turned by the smallest rotation between the tangents where they differ).
     """
@@ -396,7 +397,11 @@ def build_rmf(
     series = np.zeros(capacity * _SERIES)
     offsets = np.zeros(capacity + 1, dtype=np.int64)
     row_series = np.empty(_SERIES)
-    stats = np.zeros(7)  # estimates summed, pieces, at the noise floor, at the depth limit, end normal
+    # tail estimates summed, pieces, at the noise floor, at the depth limit, end normal (turned
+    # onto the first tangent), largest cut error
+    stats = np.zeros(8)
+    first_tangent = np.empty(3)
+    local = 0.5 * tolerance
     tangents = np.empty((n, 3))
     rates = np.empty((n, 3))
     values = np.empty(n)
@@ -412,7 +417,7 @@ def build_rmf(
     stack_a = np.empty(RMF_MAX_DEPTH + 2)
     stack_b = np.empty(RMF_MAX_DEPTH + 2)
     stack_depth = np.empty(RMF_MAX_DEPTH + 2, dtype=np.int64)
-    density = tolerance / n_segments
+    density = 0.25 * tolerance / n_segments
     for i in range(n_segments):
         c = coefficients[i]
         point = True
@@ -431,13 +436,20 @@ def build_rmf(
             for k in range(n):
                 t = a + half * (CC_NODES[k] + 1.0) if k < n - 1 else b
                 _tangent_rate(c, t, tangents[k], rates[k])
-            # the helper: across the piece's first and last tangents, else across the middle
-            h0 = tangents[0, 1] * tangents[n - 1, 2] - tangents[0, 2] * tangents[n - 1, 1]
-            h1 = tangents[0, 2] * tangents[n - 1, 0] - tangents[0, 0] * tangents[n - 1, 2]
-            h2 = tangents[0, 0] * tangents[n - 1, 1] - tangents[0, 1] * tangents[n - 1, 0]
-            size = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
-            if size > 0.25:
-                helper[0], helper[1], helper[2] = h0 / size, h1 / size, h2 / size
+            # the helper: across the first tangent and the one farthest from it (a planar
+            # piece's plane normal, where the angle's rate is zero), else across the middle
+            size = 0.0
+            for k in range(1, n):
+                h0 = tangents[0, 1] * tangents[k, 2] - tangents[0, 2] * tangents[k, 1]
+                h1 = tangents[0, 2] * tangents[k, 0] - tangents[0, 0] * tangents[k, 2]
+                h2 = tangents[0, 0] * tangents[k, 1] - tangents[0, 1] * tangents[k, 0]
+                across = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+                if across > size:
+                    size = across
+                    helper[0], helper[1], helper[2] = h0, h1, h2
+            if size > 1e-6:
+                for j in range(3):
+                    helper[j] /= size
             else:
                 middle = tangents[n // 2]
                 smallest = 0
@@ -470,7 +482,7 @@ def build_rmf(
             estimate = 2.0 * half * tail
             noise = tail <= RMF_NOISE * EPS * largest
             allowed = density * (b - a)
-            if can_split and not noise and estimate > 0.125 * allowed:
+            if can_split and not noise and estimate > allowed:
                 top = _push_halves(stack_a, stack_b, stack_depth, top, a, b, depth)
                 continue
             if m == capacity:
@@ -490,17 +502,36 @@ def build_rmf(
                     term += INTEGRAL_FROM_VALUES[row, k] * values[k]
                 row_series[row] = half * term
             # cut the series after the fewest terms the allowance leaves room for
+            # (and a twist rate, the dropped terms' derivative, of at most 8 tolerance per unit
+            # parameter: |T_k'| <= k**2)
             kept = _SERIES
             dropped = 0.0
-            while kept > 2 and estimate + dropped + abs(row_series[kept - 1]) <= allowed:
+            twist = 0.0
+            while kept > 2:
+                size = abs(row_series[kept - 1])
+                rate = ((kept - 1) ** 2 + 1) * size / half
+                if 2.0 * (dropped + size) > local or twist + rate > 8.0 * tolerance:
+                    break
                 kept -= 1
-                dropped += abs(row_series[kept])
-            estimate += dropped
+                dropped += size
+                twist += rate
+            # the cut series keeps the full one's values at both ends (a linear correction),
+            # so its error, at most twice the dropped magnitudes, stays inside the piece
+            at_end, at_start = 0.0, 0.0
+            for row in range(kept, _SERIES):
+                at_end += row_series[row]
+                at_start += row_series[row] * (1.0 if row % 2 == 0 else -1.0)
+            row_series[0] += 0.5 * (at_end + at_start)
+            row_series[1] += 0.5 * (at_end - at_start)
+            stats[7] = max(stats[7], 2.0 * dropped)
             base = offsets[m]
             offsets[m + 1] = base + kept
             # the angle at the piece's start: the normal arriving, turned onto its tangent
             if not first:
                 _minimal_rotation(normal, previous, tangents[0])
+            else:
+                for j in range(3):
+                    first_tangent[j] = tangents[0, j]
             first = False
             _reference_frame(helper, tangents[0], r, s)
             _unit_perpendicular(normal.copy(), tangents[0], normal)
@@ -521,6 +552,9 @@ def build_rmf(
             stats[3] += 0.0 if can_split else 1.0
             m += 1
     stats[1] = m
+    if m > 0:
+        _minimal_rotation(normal, previous, first_tangent)
+        _unit_perpendicular(normal.copy(), first_tangent, normal)
     for j in range(3):
         stats[4 + j] = normal[j]
     return bounds[:m], helpers[:m], series[: offsets[m]], offsets[: m + 1], stats
