@@ -127,11 +127,20 @@ def test_query_frames_matches_reference(mode, closed):
     table = ArcLengthTable(catmull_rom(points, closed=closed))
     frames = FrameTable(table, mode=mode, forward_axis=(0, 0, -1), up_axis=(0, 1, 0))
     d = np.concatenate([rng.uniform(0, table.length, 400), [0.0, table.length]])
-    args = _query_inputs(table, frames, d)
     fast_frames, fast_q = np.empty((d.size, 3, 3)), np.empty((d.size, 4))
     slow_frames, slow_q = np.empty((d.size, 3, 3)), np.empty((d.size, 4))
-    kernels.query_frames(*args, fast_frames, fast_q)
-    reference.query_frames(*args, slow_frames, slow_q)
+    if mode == "rotation_minimizing":  # the angle pieces' query
+        angles = np.random.default_rng(0).uniform(-3, 3, d.shape)
+        args = (
+            frames._bounds, frames._helpers, frames._series, frames._offsets,
+            table.param_at(d), table.sample_by_distance(d, nu=1), angles, frames.body_axes,
+        )  # fmt: skip
+        kernels.query_rmf(*args, fast_frames, fast_q)
+        reference.query_rmf(*args, slow_frames, slow_q)
+    else:
+        args = _query_inputs(table, frames, d)
+        kernels.query_frames(*args, fast_frames, fast_q)
+        reference.query_frames(*args, slow_frames, slow_q)
     np.testing.assert_allclose(fast_frames, slow_frames, rtol=0, atol=1e-13)
     # the same rotation: q and -q are one (the sign rule could differ where w rounds to 0)
     gap = np.minimum(np.abs(fast_q - slow_q).max(axis=1), np.abs(fast_q + slow_q).max(axis=1))

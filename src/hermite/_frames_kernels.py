@@ -385,7 +385,8 @@ def build_rmf(
     along the curve and are summed. The integral's series (18 coefficients) is then cut after
     the fewest terms whose dropped magnitudes, doubled, stay within ``tolerance / 2`` and whose
     derivative stays within ``8 tolerance`` per unit parameter, and corrected to keep its end
-    values: those errors stay inside their piece, and the largest is reported. ``series[offsets[p]:offsets[p + 1]]`` is piece ``p``'s angle; its first
+    values: those errors stay inside their piece, and the largest is reported.
+    ``series[offsets[p]:offsets[p + 1]]`` is piece ``p``'s angle; its first
     coefficient carries the angle from the piece's reference normal to the normal arriving
     (turned by the smallest rotation between the tangents where they differ).
     """

@@ -227,7 +227,8 @@ def query_rmf(
     Piece ``p`` covers the parameters ``bounds[p]`` (increasing, in order); on it the normal is
     ``cos(phi) R + sin(phi) S`` with ``R`` the helper ``helpers[p]`` made perpendicular to the
     unit tangent (``tangents``, the table's at each query), ``S = T x R``, and ``phi`` the
-    Chebyshev series ``series[offsets[p]:offsets[p + 1]]`` in the piece's variable ``x`` in [-1, 1]. Then the ``angles``
+    Chebyshev series ``series[offsets[p]:offsets[p + 1]]`` in the piece's
+    variable ``x`` in [-1, 1]. Then the ``angles``
     (roll and holonomy) about ``T``, and the quaternions as :func:`query_frames`.
     """
     piece = np.clip(np.searchsorted(bounds[:, 0], u, side="right") - 1, 0, bounds.shape[0] - 1)

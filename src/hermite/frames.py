@@ -453,8 +453,13 @@ class FrameTable:
     def __repr__(self) -> str:
         return (
             f"FrameTable({self._table!r}, mode={self._mode!r}, "
-            f"nodes={self._node_distances.size}, holonomy={self._holonomy!r})"
+            f"{self._size_text()}, holonomy={self._holonomy!r})"
         )
+
+    def _size_text(self) -> str:
+        if self._mode == "rotation_minimizing":
+            return f"pieces={self._bounds.shape[0]}"
+        return f"nodes={self._node_distances.size}"
 
     # -- queries -------------------------------------------------------------------------------
 
@@ -475,6 +480,16 @@ class FrameTable:
         tolerances on long curves or far from the origin) or a cusp capped the refinement.
         """
         return self._max_error
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the arrays this frame table holds (not counting its arc-length table)."""
+        arrays = (
+            self._bounds, self._helpers, self._series, self._offsets, self._node_distances,
+            self._node_positions, self._node_tangents, self._node_normals, self._twist,
+            self._exact, self._body, self._up,
+        )  # fmt: skip
+        return sum(int(a.nbytes) for a in arrays)
 
     @property
     def mode(self) -> str:
