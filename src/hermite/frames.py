@@ -97,6 +97,12 @@ _EPS = float(np.finfo(np.float64).eps)
 # no interval gets more than this many times its pilot steps (cusps, where the tangent reverses
 # and no step is small enough, would otherwise ask for millions); max_error then says so
 _MAX_REFINE = 64
+# and none gets more than a node per _DENSEST_TURN of tangent turn (with at least
+# _DENSEST_STEPS): about three times the density of the fixed 0.005-rad spacing it replaced.
+# On short paths the tolerance is met well below it; on long ones (thousands of segments share
+# one angle budget) it bounds memory, and max_error reports the larger error honestly.
+_DENSEST_TURN = 0.0015
+_DENSEST_STEPS = 48
 
 
 def _unit(vector: npt.ArrayLike, name: str) -> FloatArray:
@@ -126,6 +132,10 @@ class FrameTable:
     up : array_like, shape (3,), default (0, 0, 1)
         World up: the first normal of rotation-minimizing and Frenet-fallback frames is ``up``
         made perpendicular to the first tangent; ``"up_vector"`` frames follow it everywhere.
+        Where ``up`` is parallel (or antiparallel) to the first tangent, to within ``1e-9``,
+        the first normal is instead the world axis least aligned with that tangent (the first
+        of x, y, z on a tie) made perpendicular to it: a straight climb up +Z with the default
+        ``up`` starts with normal +X.
     forward_axis, up_axis : array_like, shape (3,), default (1, 0, 0) and (0, 0, 1)
         The body's forward and up axes, perpendicular (Godot: forward (0, 0, -1), up (0, 1, 0)).
     roll : tuple of array_like, optional
@@ -134,7 +144,10 @@ class FrameTable:
     tolerance : float, default 1e-10
         Bound, in radians within [1e-12, 1e-2], on the angle error of the rotation-minimizing
         transport (and of the carried parts of the other modes); the nodes are placed by the
-        error estimate (see the module notes), reported by :attr:`max_error`.
+        error estimate (see the module notes), reported by :attr:`max_error`. Nodes are never
+        denser than one per 0.0015 rad of tangent turn (at least 48 per arc-length interval):
+        on long paths (thousands of segments sharing one angle budget) that bound keeps the
+        memory in check, and :attr:`max_error` can then exceed ``tolerance``.
     max_turn : float, optional
         If given, also the largest turn of the tangent, in radians within [1e-6, 0.5], from
         one frame node to the next (averaged over each interval of the arc-length table).
@@ -288,7 +301,9 @@ class FrameTable:
             curvature = self._table.sample_by_distance(d, nu=2)
             size = np.linalg.norm(curvature, axis=-1)
             threshold = self._curvature_threshold or 0.0
-            return perpendicular(curvature, tangents), size > threshold
+            normals, valid = perpendicular(curvature, tangents), size > threshold
+            self._principal_normals_at_rest(d, tangents, normals, valid)
+            return normals, valid
         if self._mode == "up_vector":
             across = np.linalg.norm(np.cross(tangents, self._up), axis=-1)
             return perpendicular(np.broadcast_to(self._up, tangents.shape), tangents), (
@@ -322,6 +337,38 @@ class FrameTable:
         self._holonomy = 0.0
         if self._closed:
             self._holonomy = float(_signed_angle(stats[4:7], start, first_tangent))
+
+    def _principal_normals_at_rest(
+        self,
+        d: FloatArray,
+        tangents: FloatArray,
+        normals: FloatArray,
+        valid: npt.NDArray[np.bool_],
+    ) -> None:
+        """Frenet normals at knots where the speed is zero: the limit of the principal normal.
+
+        There the curvature is infinite (the table's curvature vector is zero by convention),
+        but the principal normal has a limit. With a = P'' and b = P''' at the knot,
+        P'(t0 + h) ~ a h + b h^2 / 2 and the part of P'' across the tangent is ~ (h / 2) times
+        the part of b across a, so the limit is +(that part) leaving the knot and -(it)
+        arriving at it (the end of an open curve), where the tangent is -a / |a|.
+        """
+        at_rest = np.flatnonzero(~valid)
+        if at_rest.size == 0:
+            return
+        spline = self._table.spline
+        u = self._table.param_at(d[at_rest])
+        first, second, third = (spline(u, nu=nu) for nu in (1, 2, 3))
+        stopped = np.all(first == 0.0, axis=-1) & np.any(second != 0.0, axis=-1)
+        along = np.sum(third * tangents[at_rest], axis=-1, keepdims=True)
+        across = third - along * tangents[at_rest]
+        size = np.linalg.norm(across, axis=-1)
+        keep = stopped & (size > 1e-12 * np.linalg.norm(third, axis=-1))
+        arriving = (u == spline.n_segments) & (not spline.closed)
+        sign = np.where(arriving, -1.0, 1.0)[:, np.newaxis]
+        rows = at_rest[keep]
+        normals[rows] = perpendicular(sign[keep] * across[keep], tangents[rows])
+        valid[rows] = True
 
     def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
         table = self._table
@@ -398,6 +445,8 @@ class FrameTable:
     ) -> npt.NDArray[np.intp]:
         """Steps per interval: the allocation for ``tolerance``, capped, then ``max_turn``."""
         steps = np.minimum(np.ceil(_allocate(local, pilot, tolerance)), _MAX_REFINE * pilot)
+        densest = np.maximum(_DENSEST_STEPS, np.ceil(turns / _DENSEST_TURN))
+        steps = np.maximum(np.minimum(steps, densest), pilot)
         if max_turn is not None:
             steps = np.maximum(steps, np.ceil(turns / max_turn))
         return steps.astype(np.intp)
