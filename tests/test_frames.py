@@ -391,18 +391,19 @@ def test_max_error_is_tight_where_the_errors_share_a_sign():
         assert np.abs(ode_errors(frames, "helix")).max() >= 0.5 * frames.max_error
 
 
-def test_positions_far_from_the_origin_keep_the_default_tolerance():
-    # the rotation-minimizing angle is integrated from the derivatives of the cubics, which do
-    # not see the distance from the origin (the double reflection, which took chords between
-    # positions, erred by 3.5e-11 here against 1.2e-11 near the origin, beyond its 1e-10
-    # estimate's reach at the default)
-    # KNOWN GAP: far from the origin the measured error (4.5e-12) exceeds max_error (1.7e-12)
-    # by more than REFERENCE_ERROR; unexplained yet, so only the tolerance is asserted there
+def test_max_error_counts_the_rounding_of_positions_far_from_the_origin():
+    # an ulp of a coordinate near 1e4 (2e-12) tilts the cubics' derivatives, so the tangent, by
+    # about that over the speed; the angle's rate takes that times the tangent's turn. The
+    # estimate adds eps |P| / |P'| per piece, weighted by its turn (9.2e-11 here, 1.7e-12 near
+    # the origin); measured errors 4.5e-12 against 1.2e-12
     near, far = frames_of("walk5"), frames_of("walk5-far")
-    assert near.max_error <= RMF_TOL
+    near_error = np.abs(ode_errors(near, "walk5")).max()
+    far_error = np.abs(ode_errors(far, "walk5-far")).max()
+    assert far_error > 1.5 * near_error
+    assert far.max_error > 10 * near.max_error  # the allowance grows with the coordinates
     assert far.max_error <= RMF_TOL
-    assert np.abs(ode_errors(near, "walk5")).max() <= near.max_error + REFERENCE_ERROR
-    assert np.abs(ode_errors(far, "walk5-far")).max() <= RMF_TOL
+    assert near_error <= near.max_error + REFERENCE_ERROR
+    assert far_error <= far.max_error + REFERENCE_ERROR
 
 
 @pytest.mark.parametrize("name", ["walk5", "helix", "closed11", "walk49"])

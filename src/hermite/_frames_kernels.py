@@ -399,8 +399,9 @@ def build_rmf(
     offsets = np.zeros(capacity + 1, dtype=np.int64)
     row_series = np.empty(_SERIES)
     # tail estimates summed, pieces, at the noise floor, at the depth limit, end normal (turned
-    # onto the first tangent), largest cut error
-    stats = np.zeros(8)
+    # onto the first tangent), largest cut error, rounding of the coordinates: summed over the
+    # pieces (the rate's share) and the largest (the reference frame's tilt at a query)
+    stats = np.zeros(10)
     first_tangent = np.empty(3)
     local = 0.5 * tolerance
     tangents = np.empty((n, 3))
@@ -463,6 +464,7 @@ def build_rmf(
             can_split = depth < RMF_MAX_DEPTH
             worst = 0.0
             largest = 0.0
+            bending = 0.0
             for k in range(n):
                 along = helper[0] * tangents[k, 0] + helper[1] * tangents[k, 1]
                 along += helper[2] * tangents[k, 2]
@@ -471,6 +473,7 @@ def build_rmf(
                 turn = rates[k, 0] * s[0] + rates[k, 1] * s[1] + rates[k, 2] * s[2]
                 values[k] = along * turn / width if width > 0.0 else 0.0
                 largest = max(largest, abs(values[k]))
+                bending = max(bending, rates[k, 0] ** 2 + rates[k, 1] ** 2 + rates[k, 2] ** 2)
             if can_split and worst > _HELPER_LIMIT:
                 top = _push_halves(stack_a, stack_b, stack_depth, top, a, b, depth)
                 continue
@@ -548,6 +551,21 @@ def build_rmf(
             for j in range(3):
                 normal[j] = ca * r[j] + sa * s[j]
                 previous[j] = tangents[n - 1, j]
+            # an ulp of a coordinate (the size of the segment's values, far from the origin)
+            # tilts the coefficients' derivatives, so the tangent, by eps |P| / |P'| (|P'| as
+            # the piece's chord over its parameter span): the frame by that at a query, the
+            # angle's rate by that times the tangent's turn over the piece
+            size = 0.0
+            chord = 0.0
+            for j in range(3):
+                size += (abs(c[0, j]) + abs(c[1, j]) + abs(c[2, j]) + abs(c[3, j])) ** 2
+                p_a = ((c[3, j] * a + c[2, j]) * a + c[1, j]) * a
+                p_b = ((c[3, j] * b + c[2, j]) * b + c[1, j]) * b
+                chord += (p_b - p_a) ** 2
+            chord = math.sqrt(chord) / (b - a)
+            tilt = 2.0 * EPS * math.sqrt(size) / chord if chord > 0.0 else 0.0
+            stats[8] += tilt * (b - a) * math.sqrt(bending)
+            stats[9] = max(stats[9], tilt)
             stats[0] += estimate
             stats[2] += 1.0 if noise else 0.0
             stats[3] += 0.0 if can_split else 1.0

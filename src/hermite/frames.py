@@ -333,7 +333,8 @@ class FrameTable:
         self._bounds, self._helpers = read_only(bounds), read_only(helpers)
         self._series, self._offsets = read_only(series), read_only(offsets)
         pieces = int(stats[1])
-        self._max_error = min(float(stats[0] + stats[7]) + _rmf_rounding(pieces), math.pi)
+        estimates = float(stats[0] + stats[7] + stats[8] + stats[9])
+        self._max_error = min(estimates + _rmf_rounding(pieces), math.pi)
         self._holonomy = 0.0
         if self._closed:
             self._holonomy = float(_signed_angle(stats[4:7], start, first_tangent))
