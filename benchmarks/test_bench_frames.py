@@ -1,13 +1,13 @@
 """Frame benchmarks: orientation queries through the numba kernel against its NumPy twin, and
 frame-table builds against the fixed node spacing the error estimate replaced.
 
-Queries: the baseline runs the same query (double reflection from the node before, the mode's
-rule, roll and holonomy, the body quaternion) with ``hermite._frames_reference.query_frames``,
-the NumPy implementation the kernel replaced, on the same inputs. Rows: one distance (what a
+Queries: the baseline runs the same query (the piece's angle series about its reference frame,
+roll and holonomy, the body quaternion) with ``hermite._frames_reference.query_rmf``, the NumPy
+twin of the kernel, on the same inputs. Rows: one distance (what a
 game loop asks per object per frame) and 100,000 distances.
 
-Builds (issue #11): ``FrameTable(table)`` (nodes placed by the double reflection's step-doubling
-error estimate for ``tolerance``) against the build before it, replayed here: nodes where the
+Builds (issue #11): ``FrameTable(table)`` (pieces of the integrated rotation-minimizing angle,
+cut to ``tolerance``) against the build before it, replayed here: nodes where the
 tangent turns by 0.005 rad, at least 16 per interval of the arc-length table, then the same
 propagation and twists. On the car's closed track and the 49-segment benchmark curve, whose
 worst angle errors were 2e-11 and 1.6e-9 rad that way (below 1e-10 now, see ``max_error``).
@@ -35,14 +35,12 @@ def numpy_orientation(frames, d):
     flat = np.minimum(np.atleast_1d(np.asarray(d, dtype=float)) % frames.table.length,
                       frames.table.length)  # fmt: skip
     table = frames.table
-    positions = table.sample_by_distance(flat)
     tangents = table.sample_by_distance(flat, nu=1)
     angles = frames.holonomy * flat / table.length
     out_frames, out_q = np.empty((flat.size, 3, 3)), np.empty((flat.size, 4))
-    _frames_reference.query_frames(
-        frames._node_distances, frames._node_positions, frames._node_tangents,
-        frames._node_normals, frames._twist, frames._exact, 0, frames._up, 0.0, flat,
-        positions, tangents, tangents, angles, frames.body_axes, out_frames, out_q,
+    _frames_reference.query_rmf(
+        frames._bounds, frames._helpers, frames._series, frames._offsets, table.param_at(flat),
+        tangents, angles, frames.body_axes, out_frames, out_q,
     )  # fmt: skip
     return out_q
 
