@@ -9,8 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hermite import ArcLengthTable, HermiteSpline, catmull_rom
 from hermite import _frames_kernels as kernels
 from hermite import _frames_reference as reference
+from hermite._arclength_reference import unpack
 
 TOL = 1e-13
 
@@ -174,3 +176,44 @@ def test_scalar_frame_queries_equal_the_batch_path():
             one_by_one = np.array([frames.orientation_by_distance(float(x)) for x in d])
             np.testing.assert_allclose(one_by_one, batch, rtol=0, atol=1e-15)
             assert frames.orientation_by_distance(1.5).shape == (4,)
+
+
+def _rmf_curves():
+    """A helix, a random walk, a closed loop, a curve with zero tangents and a repeated point."""
+    rng = np.random.default_rng(4)
+    angle = np.linspace(0.0, 4.0 * np.pi, 13)
+    helix = np.column_stack([np.cos(angle), np.sin(angle), 0.3 * angle])
+    walk = np.cumsum(rng.uniform(-1.0, 1.0, (12, 3)), axis=0)
+    turn = angle[:6]  # a closed loop of 6 points (angle[6] would repeat the first)
+    loop = np.column_stack([np.cos(turn), np.sin(turn), 0.2 * np.sin(3 * turn)])
+    stops = np.array([[0, 0, 0], [1, 1, 0.5], [2, 0, 1], [3.5, 1, 0], [4, 3, 2], [4, 3, 2]])
+    tangents = np.gradient(stops, axis=0)
+    tangents[[0, 2, 4, 5]] = 0.0  # zero-speed knots, and a point segment at the end
+    return {
+        "helix": catmull_rom(helix),
+        "walk": catmull_rom(walk),
+        "loop": catmull_rom(loop, closed=True),
+        "zero-tangents": HermiteSpline(stops, tangents),
+    }
+
+
+@pytest.mark.parametrize("tolerance", [1e-10, 1e-7])
+@pytest.mark.parametrize("name", ["helix", "walk", "loop", "zero-tangents"])
+def test_build_rmf_matches_reference(name, tolerance):
+    # the same pieces (the decisions agree), and the same values to rounding: the series are
+    # sums of 17 values of O(1), the end normal is carried through every piece
+    table = ArcLengthTable(_rmf_curves()[name])
+    coefficients = unpack(table._buffer)[0]
+    start = reference.perpendicular(np.array([0.0, 0.0, 1.0]), table.sample_by_distance(0.0, nu=1))
+    fast = kernels.build_rmf(coefficients, start, tolerance)
+    slow = reference.build_rmf(coefficients, start, tolerance)
+    bounds, helpers, series, offsets, stats = fast
+    assert bounds.shape[0] == stats[1] > table.spline.n_segments - 2
+    np.testing.assert_array_equal(bounds, slow[0])
+    np.testing.assert_array_equal(offsets, slow[3])
+    np.testing.assert_allclose(helpers, slow[1], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(series, slow[2], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(stats[[1, 3]], slow[4][[1, 3]])
+    np.testing.assert_allclose(stats[4:7], slow[4][4:7], rtol=0, atol=1e-12)
+    # the error estimates: tails and cut terms where the rate is rounding noise differ by ulps
+    np.testing.assert_allclose(stats[[0, 7, 8, 9]], slow[4][[0, 7, 8, 9]], rtol=1e-6, atol=1e-15)

@@ -6,6 +6,12 @@ import numpy as np
 import numpy.typing as npt
 from numpy.polynomial import chebyshev
 
+from hermite._arclength_reference import (
+    CC_NODES,
+    CHEB_FROM_VALUES,
+    INTEGRAL_FROM_VALUES,
+    ZERO_SPEED,
+)
 from hermite._validation import FloatArray
 
 __all__ = [
@@ -13,6 +19,7 @@ __all__ = [
     "PARALLEL",
     "ROTATION_MINIMIZING",
     "UP_VECTOR",
+    "build_rmf",
     "double_reflection",
     "matrix_quaternions",
     "perpendicular",
@@ -244,3 +251,167 @@ def query_rmf(
     normals = rotate_about(normals, tangents, angles)
     frames[:] = np.stack([tangents, normals, _cross_rows(tangents, normals)], axis=1)
     quaternions[:] = matrix_quaternions(np.swapaxes(frames, 1, 2) @ body.T)
+
+
+def _tangent_rates(c: FloatArray, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Unit tangents and their derivatives in ``t`` of the cubic ``c`` (4, 3) at ``t`` (k,).
+
+    Where ``P'`` is zero to rounding, the one-sided limits from ``g = P'(t) / (t - t0)``
+    (``-`` arriving, ``t > 1/2``); where ``P''`` is zero too, ``P'''`` and no turn.
+    """
+    rounding = ZERO_SPEED * np.abs(c).sum(axis=0)
+    t = t[:, np.newaxis]
+    first = (3.0 * c[3] * t + 2.0 * c[2]) * t + c[1]
+    still = ~np.any(np.abs(first) > rounding, axis=1)[:, np.newaxis]
+    tangent = np.where(still, 6.0 * c[3] * t + 2.0 * c[2], first)
+    rate = np.where(still, 3.0 * c[3] + 0.0 * t, 6.0 * c[3] * t + 2.0 * c[2])
+    sign = np.where(still & (t > 0.5), -1.0, 1.0)
+    speed = np.linalg.norm(tangent, axis=1, keepdims=True)
+    stop = ~(speed > 0.0)  # a straight stop: the tangent is P''' and does not turn
+    tangent = np.where(stop, c[3], tangent)
+    rate = np.where(stop, 0.0, rate)
+    speed = np.linalg.norm(tangent, axis=1, keepdims=True)
+    speed = np.where(speed > 0.0, speed, 1.0)
+    tangent = tangent / speed
+    rate = (rate - np.sum(rate * tangent, axis=1, keepdims=True) * tangent) / speed
+    return sign * tangent, sign * rate
+
+
+def _unit_perpendicular(vector: FloatArray, tangent: FloatArray) -> FloatArray:
+    """``vector`` made perpendicular to unit ``tangent`` (two passes) and unit."""
+    out = np.array(vector, dtype=float)
+    for _ in range(2):
+        out = out - np.sum(out * tangent, axis=-1, keepdims=True) * tangent
+    norm = np.linalg.norm(out, axis=-1, keepdims=True)
+    result: FloatArray = np.where(norm > 0.0, out / np.where(norm > 0.0, norm, 1.0), out)
+    return result
+
+
+def _minimal_rotation(normal: FloatArray, before: FloatArray, after: FloatArray) -> FloatArray:
+    """``normal`` turned by the smallest rotation taking unit ``before`` onto unit ``after``."""
+    c = float(np.dot(before, after))
+    if c <= -0.5:  # far from a small turn: left to the projection that follows
+        return normal
+    v = np.cross(before, after)
+    x = np.cross(v, normal)
+    result: FloatArray = normal + x + np.cross(v, x) / (1.0 + c)
+    return result
+
+
+def _helper(tangents: FloatArray) -> FloatArray:
+    """Across the first tangent and the one farthest from it, else across the middle one."""
+    across = np.cross(tangents[0], tangents[1:])
+    sizes = np.linalg.norm(across, axis=1)
+    k = int(np.argmax(sizes))
+    if sizes[k] > 1e-6:
+        result: FloatArray = across[k] / sizes[k]
+        return result
+    middle = tangents[tangents.shape[0] // 2]
+    return _unit_perpendicular(np.eye(3)[int(np.argmin(np.abs(middle)))], middle)
+
+
+def build_rmf(
+    coefficients: FloatArray, start: FloatArray, tolerance: float
+) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.int64], FloatArray]:
+    """Pieces of the rotation-minimizing angle: bounds, helpers, series, offsets, stats.
+
+    ``coefficients`` (n_segments, 4, 3) are the cubics in the power basis, ``start`` the first
+    normal. Each segment is halved (left to right) until the helper ``h`` stays within
+    RMF_HELPER_LIMIT of the tangents at the piece's Clenshaw-Curtis points and the tail of the
+    angle's rate ``(h.T)(T'.S) / |h - (h.T) T|`` is within the piece's share of ``tolerance``
+    (or at the rounding floor, or RMF_MAX_DEPTH halvings deep); the integral's series is cut
+    and corrected to keep its end values; the first coefficient carries the angle of the
+    normal arriving. ``stats``: tail estimates summed, pieces, pieces at the noise floor, at
+    the depth limit, the end normal (turned onto the first tangent), the largest cut error, the
+    coordinates' rounding summed over pieces and the largest at a query.
+    """
+    n_segments = coefficients.shape[0]
+    n = CC_NODES.shape[0]
+    n_series = INTEGRAL_FROM_VALUES.shape[0]
+    local = 0.5 * tolerance
+    density = 0.25 * tolerance / n_segments
+    bounds: list[tuple[float, float]] = []
+    helpers: list[FloatArray] = []
+    pieces: list[FloatArray] = []
+    offsets = [0]
+    stats = np.zeros(10)
+    normal = np.array(start, dtype=float)
+    previous = first_tangent = np.zeros(3)
+    for i in range(n_segments):
+        c = coefficients[i]
+        if not np.any(c[1:] != 0.0):  # a point segment
+            continue
+        stack = [(0.0, 1.0, 0)]
+        while stack:
+            a, b, depth = stack.pop()
+            half = 0.5 * (b - a)
+            t = np.append(a + half * (CC_NODES[:-1] + 1.0), b)
+            tangents, rates = _tangent_rates(c, t)
+            helper = _helper(tangents)
+            can_split = depth < RMF_MAX_DEPTH
+            along = tangents @ helper
+            width = np.sqrt(np.maximum(0.0, 1.0 - along * along))
+            r = _unit_perpendicular(np.broadcast_to(helper, tangents.shape), tangents)
+            turn = np.sum(rates * np.cross(tangents, r), axis=1)
+            values = np.where(width > 0.0, along * turn / np.where(width > 0.0, width, 1.0), 0.0)
+            middle = 0.5 * (a + b)
+            if can_split and np.abs(along).max() > RMF_HELPER_LIMIT:
+                stack += [(middle, b, depth + 1), (a, middle, depth + 1)]
+                continue
+            tail = float(np.abs(CHEB_FROM_VALUES[n - 2 :] @ values).sum())
+            estimate = 2.0 * half * tail
+            noise = tail <= RMF_NOISE * EPS * np.abs(values).max()
+            if can_split and not noise and estimate > density * (b - a):
+                stack += [(middle, b, depth + 1), (a, middle, depth + 1)]
+                continue
+            series = half * (INTEGRAL_FROM_VALUES @ values)
+            # cut after the fewest terms the allowance and the twist rate leave room for
+            kept, dropped, twist = n_series, 0.0, 0.0
+            while kept > 2:
+                size = abs(series[kept - 1])
+                rate = ((kept - 1) ** 2 + 1) * size / half
+                if 2.0 * (dropped + size) > local or twist + rate > 8.0 * tolerance:
+                    break
+                kept, dropped, twist = kept - 1, dropped + size, twist + rate
+            at_end = series[kept:].sum()
+            at_start = (series[kept:] * (-1.0) ** np.arange(kept, n_series)).sum()
+            series = series[:kept].copy()
+            series[0] += 0.5 * (at_end + at_start)
+            series[1] += 0.5 * (at_end - at_start)
+            stats[7] = max(stats[7], 2.0 * dropped)
+            if bounds:
+                normal = _minimal_rotation(normal, previous, tangents[0])
+            else:
+                first_tangent = tangents[0]
+            normal = _unit_perpendicular(normal, tangents[0])
+            series[0] += np.arctan2(normal @ np.cross(tangents[0], r[0]), normal @ r[0])
+            angle = series.sum()  # T_k(1) = 1
+            normal = np.cos(angle) * r[-1] + np.sin(angle) * np.cross(tangents[-1], r[-1])
+            previous = tangents[-1]
+            # an ulp of a coordinate tilts the tangent by eps |P| / |P'|
+            size = float(np.linalg.norm(np.abs(c).sum(axis=0)))
+            ends = np.array([a, b])[:, np.newaxis]
+            moved = ((c[3] * ends + c[2]) * ends + c[1]) * ends
+            chord = float(np.linalg.norm(moved[1] - moved[0])) / (b - a)
+            tilt = 2.0 * EPS * size / chord if chord > 0.0 else 0.0
+            stats[8] += tilt * (b - a) * float(np.sqrt(np.sum(rates * rates, axis=1).max()))
+            stats[9] = max(stats[9], tilt)
+            stats[0] += estimate
+            stats[2] += 1.0 if noise else 0.0
+            stats[3] += 0.0 if can_split else 1.0
+            bounds.append((i + a, i + b))
+            helpers.append(helper)
+            pieces.append(series)
+            offsets.append(offsets[-1] + kept)
+    stats[1] = len(bounds)
+    if bounds:
+        normal = _minimal_rotation(normal, previous, first_tangent)
+        normal = _unit_perpendicular(normal, first_tangent)
+    stats[4:7] = normal
+    return (
+        np.array(bounds, dtype=float).reshape(-1, 2),
+        np.array(helpers, dtype=float).reshape(-1, 3),
+        np.concatenate([np.empty(0), *pieces]),
+        np.array(offsets, dtype=np.int64),
+        stats,
+    )
