@@ -4,13 +4,16 @@ At every distance the frame is right-handed and orthonormal: the unit tangent ``
 a normal ``N`` (the body's up) and ``B = T x N``. Modes:
 
 ``"rotation_minimizing"`` (default)
-    No twist about the tangent beyond what the curve forces. Normals are carried from node to
-    node by the double reflection method (Wang, Juttler, Zheng and Liu 2008, fourth order), at
-    nodes evenly spaced in distance within each interval of the arc-length table, as many as
-    the error estimate below asks for; a query takes one more double-reflection step from the
-    node before it to the exact position and tangent at its distance, so ``T`` is the exact
-    unit tangent there. The first normal is world ``up`` made perpendicular to the first
-    tangent.
+    No twist about the tangent beyond what the curve forces. Each segment is cut into pieces,
+    each with a fixed helper vector ``h`` that stays away from the tangent (``|h . T| <= 0.9``
+    at the piece's sample points); about the reference frame ``R = unit(h - (h . T) T)``,
+    ``S = T x R`` the normal is ``N = cos(phi) R + sin(phi) S``, and the angle obeys
+    ``dphi/du = (h . T) (T' . S) / |h - (h . T) T|`` (``T' = dT/du``), integrated per piece as
+    a Chebyshev series (Clenshaw-Curtis, degree 16). A query sums its piece's series at its
+    parameter and builds ``R`` and ``S`` about the exact unit tangent there, so ``T`` is exact
+    and ``N`` perpendicular to it. At a knot the normal arriving is turned by the smallest
+    rotation onto the next tangent. The first normal is world ``up`` made perpendicular to
+    the first tangent.
 ``"frenet"``
     (Catmull-Rom splines are only C1: their curvature vector, and so the principal normal,
     jumps at knots. Frenet frames follow it; the other modes do not.)
@@ -23,26 +26,41 @@ a normal ``N`` (the body's up) and ``B = T x N``. Modes:
     parallel to ``up``, the frame is carried rotation-minimally from the nearest node.
 
 Accuracy: ``tolerance`` (default 1e-10 rad) bounds the angle about the tangent between the
-transported normal and the exact rotation-minimizing one (the solution of
-``dN/ds = -(N . dT/ds) T``), at any distance; :attr:`FrameTable.max_error` is the estimate the
-nodes were placed by. The double reflection maps the whole normal plane at one node onto the
-next by a rotation, so its angle error does not depend on the normal carried, and the errors of
-consecutive steps add. Pilot nodes (the tangent turning by at most 0.02 rad from one to the
-next, at least four per interval) carry one normal through every pilot node and one through
-every other; per coarse step the angle between the two grows by fifteen times the two fine
-steps' error (the local error is ~ c h**5). With ``n`` steps instead of the pilot's ``m``, an
-interval whose fine steps err by ``e`` in all (signs ignored) errs by ``e (m / n)**4``; the
-step counts (never below the pilot's) are the fewest that keep the sum of those within
-``tolerance``, less an allowance for rounding (measured on the pilot: a third normal carried
-through its nodes moved by an ulp). ``max_error`` is the sum plus the allowance. Since signs
-are ignored it bounds the accumulated error at every distance, also after a closed curve's
-holonomy is spread; the measured error is typically 0.1 to 1 times it. The query's last step
-is no longer than a node step, so the sum covers it too. It exceeds ``tolerance`` only where
-rounding dominates (an ulp of a coordinate tilts a short chord: curves far from the origin
-for their size, the tightest tolerances on long curves) or at a cusp, where the tangent
-reverses and refinement stops at 64 times the pilot's steps. ``max_turn`` can also cap the
-tangent's turn per step. The other modes use the same nodes, so their carried parts are as
-accurate.
+frame's normal and the exact rotation-minimizing one (the solution of
+``dN/ds = -(N . dT/ds) T``), at any distance; :attr:`FrameTable.max_error` is the build's
+estimate of it.
+
+Rotation-minimizing frames (the build works to ``0.9 tolerance``, leaving the rest for the
+rounding below): a piece is halved until the tail of the degree-16 interpolant of
+its rate, ``2 half (|a15| + |a16|)``, is within its share of a quarter of the tolerance (shared
+out over the segments by parameter), or the tail is at the rounding floor of the rate, or the
+piece is 30 halvings deep (a cusp); these errors carry along the curve and are summed. Each
+piece's series is then cut after the fewest terms whose dropped magnitudes, doubled, stay
+within half the tolerance (and whose derivative, a twist rate, within 8 tolerance per unit
+parameter), corrected to keep its end values, so its error stays inside the piece: the largest
+is added. Rounding: an ulp of a coordinate tilts the cubic's derivatives, so the tangent, by
+about ``eps |P| / |P'|``; ``max_error`` adds that per piece times the tangent's turn over it
+(the angle's rate), plus the largest of them (the frame's tilt at a query), plus
+``16 eps (1 + sqrt(pieces))`` for the arithmetic. Since signs are ignored it bounds the
+accumulated error at every distance, also after a closed curve's holonomy is spread. It
+exceeds ``tolerance`` only where rounding dominates (curves far from the origin for their size)
+or at a cusp. ``max_turn`` does not apply: there are no nodes.
+
+Frenet and up-vector frames, where their rule fails, carry the normal from node to node by the
+double reflection method (Wang, Juttler, Zheng and Liu 2008, fourth order), at nodes evenly
+spaced in distance within each interval of the arc-length table; a query takes one more step
+from the node before it. The nodes are as many as the error estimate asks for. Pilot nodes
+(the tangent turning by at most 0.02 rad from one to the next, at least four per interval)
+carry one normal through every pilot node and one through every other; per coarse step the
+angle between the two grows by fifteen times the two fine steps' error (the local error is ~
+c h**5). With ``n`` steps instead of the pilot's ``m``, an interval whose fine steps err by
+``e`` in all (signs ignored) errs by ``e (m / n)**4``; the step counts (never below the
+pilot's) are the fewest that keep the sum of those within ``tolerance``, less an allowance for
+rounding (measured on the pilot: a third normal carried through its nodes moved by an ulp).
+``max_error`` is the sum plus the allowance. It exceeds ``tolerance`` only where rounding
+dominates (an ulp of a coordinate tilts a short chord) or at a cusp, where the tangent reverses
+and refinement stops at 64 times the pilot's steps. ``max_turn`` can also cap the tangent's
+turn per step. The two modes share their nodes.
 
 Closed curves: a rotation-minimizing (or carried) frame does not in general return to itself
 after a lap; the mismatch angle about the tangent (the holonomy) is spread linearly in arc
@@ -143,14 +161,16 @@ class FrameTable:
         (strictly increasing, within [0, length]) and interpolated by a cubic spline.
     tolerance : float, default 1e-10
         Bound, in radians within [1e-12, 1e-2], on the angle error of the rotation-minimizing
-        transport (and of the carried parts of the other modes); the nodes are placed by the
-        error estimate (see the module notes), reported by :attr:`max_error`. Nodes are never
+        frames (and of the carried parts of the other modes), reported as estimated by
+        :attr:`max_error` (see the module notes): rotation-minimizing frames halve their pieces
+        and cut their series to it, the other modes place their nodes by it. Nodes are never
         denser than one per 0.0015 rad of tangent turn (at least 48 per arc-length interval):
         on long paths (thousands of segments sharing one angle budget) that bound keeps the
         memory in check, and :attr:`max_error` can then exceed ``tolerance``.
     max_turn : float, optional
         If given, also the largest turn of the tangent, in radians within [1e-6, 0.5], from
-        one frame node to the next (averaged over each interval of the arc-length table).
+        one frame node to the next (averaged over each interval of the arc-length table), in
+        the modes with nodes; rotation-minimizing frames have none and are not changed by it.
     curvature_threshold : float, optional
         For ``"frenet"``: below this curvature (default 5% of the curve's mean curvature) the
         frame is carried rotation-minimally, then blended back onto the principal normal
@@ -522,12 +542,13 @@ class FrameTable:
     def max_error(self) -> float:
         """Estimated largest angle error (radians) about the tangent, at any distance.
 
-        Of the rotation-minimizing transport (in the other modes: of their carried parts),
+        Of the rotation-minimizing frames (in the other modes: of their carried parts),
         against the exact rotation-minimizing frame; on closed curves against the exact frame
-        with the exact holonomy spread. The sum of the intervals' estimated double-reflection
-        errors, signs ignored, plus an allowance for rounding (see the module notes): an
-        estimate, not a proof. At most ``tolerance``, unless rounding dominates (the tightest
-        tolerances on long curves or far from the origin) or a cusp capped the refinement.
+        with the exact holonomy spread. The summed error estimates of the pieces' angle series
+        (in the other modes: of the intervals' double reflections), signs ignored, plus
+        allowances for rounding (see the module notes): an estimate, not a proof. At most
+        ``tolerance``, unless rounding dominates (the tightest tolerances on long curves, or
+        far from the origin) or a cusp stopped the refinement.
         """
         return self._max_error
 
