@@ -394,8 +394,8 @@ def test_max_error_is_tight_where_the_errors_share_a_sign():
 def test_max_error_counts_the_rounding_of_positions_far_from_the_origin():
     # an ulp of a coordinate near 1e4 (2e-12) tilts the cubics' derivatives, so the tangent, by
     # about that over the speed; the angle's rate takes that times the tangent's turn. The
-    # estimate adds eps |P| / |P'| per piece, weighted by its turn (9.2e-11 here, 1.7e-12 near
-    # the origin); measured errors 4.5e-12 against 1.2e-12
+    # estimate adds that per segment, in quadrature, and the largest tilt (4.6e-11 here, 1.7e-12
+    # near the origin); measured errors 4.5e-12 against 1.2e-12
     near, far = frames_of("walk5"), frames_of("walk5-far")
     near_error = np.abs(ode_errors(near, "walk5")).max()
     far_error = np.abs(ode_errors(far, "walk5-far")).max()

@@ -399,8 +399,8 @@ def build_rmf(
     offsets = np.zeros(capacity + 1, dtype=np.int64)
     row_series = np.empty(_SERIES)
     # tail estimates summed, pieces, at the noise floor, at the depth limit, end normal (turned
-    # onto the first tangent), largest cut error, rounding of the coordinates: summed over the
-    # pieces (the rate's share) and the largest (the reference frame's tilt at a query)
+    # onto the first tangent), largest cut error, rounding of the coordinates: the segments'
+    # shares (the rate's), squared and summed, and the largest (the frame's tilt at a query)
     stats = np.zeros(10)
     first_tangent = np.empty(3)
     local = 0.5 * tolerance
@@ -431,6 +431,7 @@ def build_rmf(
             continue
         top = 0
         stack_a[0], stack_b[0], stack_depth[0] = 0.0, 1.0, 0
+        rounding = 0.0
         while top >= 0:
             a, b, depth = stack_a[top], stack_b[top], stack_depth[top]
             top -= 1
@@ -564,12 +565,13 @@ def build_rmf(
                 chord += (p_b - p_a) ** 2
             chord = math.sqrt(chord) / (b - a)
             tilt = 2.0 * EPS * math.sqrt(size) / chord if chord > 0.0 else 0.0
-            stats[8] += tilt * (b - a) * math.sqrt(bending)
+            rounding += tilt * (b - a) * math.sqrt(bending)
             stats[9] = max(stats[9], tilt)
             stats[0] += estimate
             stats[2] += 1.0 if noise else 0.0
             stats[3] += 0.0 if can_split else 1.0
             m += 1
+        stats[8] += rounding * rounding
     stats[1] = m
     if m > 0:
         _minimal_rotation(normal, previous, first_tangent)

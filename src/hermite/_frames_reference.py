@@ -323,7 +323,7 @@ def build_rmf(
     and corrected to keep its end values; the first coefficient carries the angle of the
     normal arriving. ``stats``: tail estimates summed, pieces, pieces at the noise floor, at
     the depth limit, the end normal (turned onto the first tangent), the largest cut error, the
-    coordinates' rounding summed over pieces and the largest at a query.
+    coordinates' rounding (the segments' shares squared and summed, and the largest tilt).
     """
     n_segments = coefficients.shape[0]
     n = CC_NODES.shape[0]
@@ -342,6 +342,7 @@ def build_rmf(
         if not np.any(c[1:] != 0.0):  # a point segment
             continue
         stack = [(0.0, 1.0, 0)]
+        rounding = 0.0  # one rounding per segment: its pieces' shares add
         while stack:
             a, b, depth = stack.pop()
             half = 0.5 * (b - a)
@@ -394,7 +395,7 @@ def build_rmf(
             moved = ((c[3] * ends + c[2]) * ends + c[1]) * ends
             chord = float(np.linalg.norm(moved[1] - moved[0])) / (b - a)
             tilt = 2.0 * EPS * size / chord if chord > 0.0 else 0.0
-            stats[8] += tilt * (b - a) * float(np.sqrt(np.sum(rates * rates, axis=1).max()))
+            rounding += tilt * (b - a) * float(np.sqrt(np.sum(rates * rates, axis=1).max()))
             stats[9] = max(stats[9], tilt)
             stats[0] += estimate
             stats[2] += 1.0 if noise else 0.0
@@ -403,6 +404,7 @@ def build_rmf(
             helpers.append(helper)
             pieces.append(series)
             offsets.append(offsets[-1] + kept)
+        stats[8] += rounding * rounding  # the segments' add in quadrature
     stats[1] = len(bounds)
     if bounds:
         normal = _minimal_rotation(normal, previous, first_tangent)

@@ -39,8 +39,10 @@ piece's series is then cut after the fewest terms whose dropped magnitudes, doub
 within half the tolerance (and whose derivative, a twist rate, within 8 tolerance per unit
 parameter), corrected to keep its end values, so its error stays inside the piece: the largest
 is added. Rounding: an ulp of a coordinate tilts the cubic's derivatives, so the tangent, by
-about ``eps |P| / |P'|``; ``max_error`` adds that per piece times the tangent's turn over it
-(the angle's rate), plus the largest of them (the frame's tilt at a query), plus
+about ``eps |P| / |P'|``; ``max_error`` adds that times the tangent's turn over each piece (the
+angle's rate; summed over a segment's pieces, and in quadrature over the segments, whose
+coefficients are rounded independently), plus the largest of them (the frame's tilt at a
+query), plus
 ``16 eps (1 + sqrt(pieces))`` for the arithmetic. Since signs are ignored it bounds the
 accumulated error at every distance, also after a closed curve's holonomy is spread. It
 exceeds ``tolerance`` only where rounding dominates (curves far from the origin for their size)
@@ -353,7 +355,7 @@ class FrameTable:
         self._bounds, self._helpers = read_only(bounds), read_only(helpers)
         self._series, self._offsets = read_only(series), read_only(offsets)
         pieces = int(stats[1])
-        estimates = float(stats[0] + stats[7] + stats[8] + stats[9])
+        estimates = float(stats[0] + stats[7] + math.sqrt(stats[8]) + stats[9])
         self._max_error = min(estimates + _rmf_rounding(pieces), math.pi)
         self._holonomy = 0.0
         if self._closed:
