@@ -213,7 +213,7 @@ def test_build_rmf_matches_reference(name, tolerance):
     np.testing.assert_array_equal(offsets, slow[3])
     np.testing.assert_allclose(helpers, slow[1], rtol=0, atol=1e-14)
     np.testing.assert_allclose(series, slow[2], rtol=0, atol=1e-12)
-    np.testing.assert_array_equal(stats[[1, 3]], slow[4][[1, 3]])
+    np.testing.assert_array_equal(stats[[1, 2, 3]], slow[4][[1, 2, 3]])
     np.testing.assert_allclose(stats[4:7], slow[4][4:7], rtol=0, atol=1e-12)
     # the error estimates: tails and cut terms where the rate is rounding noise differ by ulps
     np.testing.assert_allclose(stats[[0, 7, 8, 9]], slow[4][[0, 7, 8, 9]], rtol=1e-6, atol=1e-15)

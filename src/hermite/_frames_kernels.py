@@ -288,13 +288,14 @@ _HELPER_LIMIT = RMF_HELPER_LIMIT
 
 
 @kernel(nogil=True, inline="always")
-def _tangent_rate(c: FloatArray, t: float, tangent: FloatArray, rate: FloatArray) -> None:
+def _tangent_rate(c: FloatArray, t: float, tangent: FloatArray, rate: FloatArray) -> float:
     """Unit tangent and its derivative in ``t`` of the cubic ``c`` (4, 3) at ``t``.
 
-    Where ``P'`` is zero to rounding (the table's rule), the one-sided limits: with
-    ``P'(t) = (t - t0) g(t)``, ``g = 2 c2 + 3 c3 (t + t0)``, the tangent is ``sign * g / |g|``
-    (``-`` arriving, ``t > 1/2``; ``+`` leaving) and its rate ``sign * (g' - (g'.T) T) / |g|``
-    with ``g' = 3 c3``, both finite.
+    Returns the derivative's size before its part along the tangent is removed (the scale of
+    its rounding). Where ``P'`` is zero to rounding (the table's rule), the one-sided limits:
+    with ``P'(t) = (t - t0) g(t)``, ``g = 2 c2 + 3 c3 (t + t0)``, the tangent is
+    ``sign * g / |g|`` (``-`` arriving, ``t > 1/2``; ``+`` leaving) and its rate
+    ``sign * (g' - (g'.T) T) / |g|`` with ``g' = 3 c3``, both finite.
     """
     still = True
     for j in range(3):
@@ -327,12 +328,15 @@ def _tangent_rate(c: FloatArray, t: float, tangent: FloatArray, rate: FloatArray
         if not speed > 0.0:
             speed = 1.0
     along = 0.0
+    raw = 0.0
     for j in range(3):
         tangent[j] /= speed
         along += rate[j] * tangent[j]
+        raw += rate[j] * rate[j]
     for j in range(3):
         rate[j] = sign * (rate[j] - along * tangent[j]) / speed
         tangent[j] *= sign
+    return math.sqrt(raw) / speed
 
 
 @kernel(nogil=True, inline="always")
@@ -407,6 +411,7 @@ def build_rmf(
     tangents = np.empty((n, 3))
     rates = np.empty((n, 3))
     values = np.empty(n)
+    scales = np.empty(n)
     helper = np.empty(3)
     r = np.empty(3)
     s = np.empty(3)
@@ -438,7 +443,7 @@ def build_rmf(
             half = 0.5 * (b - a)
             for k in range(n):
                 t = a + half * (CC_NODES[k] + 1.0) if k < n - 1 else b
-                _tangent_rate(c, t, tangents[k], rates[k])
+                scales[k] = _tangent_rate(c, t, tangents[k], rates[k])
             # the helper: across the first tangent and the one farthest from it (a planar
             # piece's plane normal, where the angle's rate is zero), else across the middle
             size = 0.0
@@ -464,7 +469,9 @@ def build_rmf(
                 _unit_perpendicular(r, middle, helper)
             can_split = depth < RMF_MAX_DEPTH
             worst = 0.0
-            largest = 0.0
+            # the values' rounding scale: (h.T) has an absolute rounding of eps, T' one of eps
+            # times the derivative's size before its part along T is removed
+            floor = 0.0
             bending = 0.0
             for k in range(n):
                 along = helper[0] * tangents[k, 0] + helper[1] * tangents[k, 1]
@@ -473,7 +480,8 @@ def build_rmf(
                 width = _reference_frame(helper, tangents[k], r, s)
                 turn = rates[k, 0] * s[0] + rates[k, 1] * s[1] + rates[k, 2] * s[2]
                 values[k] = along * turn / width if width > 0.0 else 0.0
-                largest = max(largest, abs(values[k]))
+                if width > 0.0:
+                    floor = max(floor, scales[k] / width)
                 bending = max(bending, rates[k, 0] ** 2 + rates[k, 1] ** 2 + rates[k, 2] ** 2)
             if can_split and worst > _HELPER_LIMIT:
                 top = _push_halves(stack_a, stack_b, stack_depth, top, a, b, depth)
@@ -485,7 +493,7 @@ def build_rmf(
                     term += CHEB_FROM_VALUES[row, k] * values[k]
                 tail += abs(term)
             estimate = 2.0 * half * tail
-            noise = tail <= RMF_NOISE * EPS * largest
+            noise = tail <= RMF_NOISE * EPS * floor
             allowed = density * (b - a)
             if can_split and not noise and estimate > allowed:
                 top = _push_halves(stack_a, stack_b, stack_depth, top, a, b, depth)

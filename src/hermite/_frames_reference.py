@@ -253,9 +253,10 @@ def query_rmf(
     quaternions[:] = matrix_quaternions(np.swapaxes(frames, 1, 2) @ body.T)
 
 
-def _tangent_rates(c: FloatArray, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _tangent_rates(c: FloatArray, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Unit tangents and their derivatives in ``t`` of the cubic ``c`` (4, 3) at ``t`` (k,).
 
+    Also the derivatives' sizes before their parts along the tangents are removed.
     Where ``P'`` is zero to rounding, the one-sided limits from ``g = P'(t) / (t - t0)``
     (``-`` arriving, ``t > 1/2``); where ``P''`` is zero too, ``P'''`` and no turn.
     """
@@ -273,8 +274,9 @@ def _tangent_rates(c: FloatArray, t: FloatArray) -> tuple[FloatArray, FloatArray
     speed = np.linalg.norm(tangent, axis=1, keepdims=True)
     speed = np.where(speed > 0.0, speed, 1.0)
     tangent = tangent / speed
+    scale = np.linalg.norm(rate, axis=1) / speed[:, 0]
     rate = (rate - np.sum(rate * tangent, axis=1, keepdims=True) * tangent) / speed
-    return sign * tangent, sign * rate
+    return sign * tangent, sign * rate, scale
 
 
 def _unit_perpendicular(vector: FloatArray, tangent: FloatArray) -> FloatArray:
@@ -347,7 +349,7 @@ def build_rmf(
             a, b, depth = stack.pop()
             half = 0.5 * (b - a)
             t = np.append(a + half * (CC_NODES[:-1] + 1.0), b)
-            tangents, rates = _tangent_rates(c, t)
+            tangents, rates, scales = _tangent_rates(c, t)
             helper = _helper(tangents)
             can_split = depth < RMF_MAX_DEPTH
             along = tangents @ helper
@@ -361,7 +363,10 @@ def build_rmf(
                 continue
             tail = float(np.abs(CHEB_FROM_VALUES[n - 2 :] @ values).sum())
             estimate = 2.0 * half * tail
-            noise = tail <= RMF_NOISE * EPS * np.abs(values).max()
+            # the values' rounding scale: (h.T) rounds by eps, T' by eps times its size before
+            # its part along T is removed
+            floor = np.max(np.where(width > 0.0, scales / np.where(width > 0.0, width, 1.0), 0.0))
+            noise = tail <= RMF_NOISE * EPS * floor
             if can_split and not noise and estimate > density * (b - a):
                 stack += [(middle, b, depth + 1), (a, middle, depth + 1)]
                 continue
