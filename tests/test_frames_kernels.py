@@ -189,7 +189,13 @@ def _rmf_curves():
     stops = np.array([[0, 0, 0], [1, 1, 0.5], [2, 0, 1], [3.5, 1, 0], [4, 3, 2], [4, 3, 2]])
     tangents = np.gradient(stops, axis=0)
     tangents[[0, 2, 4, 5]] = 0.0  # zero-speed knots, and a point segment at the end
+    # a straight stop (P' = P'' = 0: P = p0 + (p1 - p0) t**3), a straight segment (the helper
+    # across the middle tangent), a hairpin and a turn from -x over +y to +z (the helper
+    # limit halves it)
+    bends = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [2, 0.1, 0], [1, 0.1, 0.05], [1, 2, 1]])
+    bend_tangents = np.array([[0, 0, 0], [3, 0, 0], [1, 0, 0], [-1, 0, 0], [-3, 0, 0], [0, 0, 3]])
     return {
+        "stop-straight-hairpin": HermiteSpline(bends, bend_tangents),
         "helix": catmull_rom(helix),
         "walk": catmull_rom(walk),
         "loop": catmull_rom(loop, closed=True),
@@ -198,7 +204,9 @@ def _rmf_curves():
 
 
 @pytest.mark.parametrize("tolerance", [1e-10, 1e-7])
-@pytest.mark.parametrize("name", ["helix", "walk", "loop", "zero-tangents"])
+@pytest.mark.parametrize(
+    "name", ["helix", "walk", "loop", "zero-tangents", "stop-straight-hairpin"]
+)
 def test_build_rmf_matches_reference(name, tolerance):
     # the same pieces (the decisions agree), and the same values to rounding: the series are
     # sums of 17 values of O(1), the end normal is carried through every piece
