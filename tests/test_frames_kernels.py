@@ -9,8 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hermite import ArcLengthTable, HermiteSpline, catmull_rom
 from hermite import _frames_kernels as kernels
 from hermite import _frames_reference as reference
+from hermite._arclength_reference import unpack
 
 TOL = 1e-13
 
@@ -127,11 +129,20 @@ def test_query_frames_matches_reference(mode, closed):
     table = ArcLengthTable(catmull_rom(points, closed=closed))
     frames = FrameTable(table, mode=mode, forward_axis=(0, 0, -1), up_axis=(0, 1, 0))
     d = np.concatenate([rng.uniform(0, table.length, 400), [0.0, table.length]])
-    args = _query_inputs(table, frames, d)
     fast_frames, fast_q = np.empty((d.size, 3, 3)), np.empty((d.size, 4))
     slow_frames, slow_q = np.empty((d.size, 3, 3)), np.empty((d.size, 4))
-    kernels.query_frames(*args, fast_frames, fast_q)
-    reference.query_frames(*args, slow_frames, slow_q)
+    if mode == "rotation_minimizing":  # the angle pieces' query
+        angles = np.random.default_rng(0).uniform(-3, 3, d.shape)
+        args = (
+            frames._bounds, frames._helpers, frames._series, frames._offsets,
+            table.param_at(d), table.sample_by_distance(d, nu=1), angles, frames.body_axes,
+        )  # fmt: skip
+        kernels.query_rmf(*args, fast_frames, fast_q)
+        reference.query_rmf(*args, slow_frames, slow_q)
+    else:
+        args = _query_inputs(table, frames, d)
+        kernels.query_frames(*args, fast_frames, fast_q)
+        reference.query_frames(*args, slow_frames, slow_q)
     np.testing.assert_allclose(fast_frames, slow_frames, rtol=0, atol=1e-13)
     # the same rotation: q and -q are one (the sign rule could differ where w rounds to 0)
     gap = np.minimum(np.abs(fast_q - slow_q).max(axis=1), np.abs(fast_q + slow_q).max(axis=1))
@@ -165,3 +176,52 @@ def test_scalar_frame_queries_equal_the_batch_path():
             one_by_one = np.array([frames.orientation_by_distance(float(x)) for x in d])
             np.testing.assert_allclose(one_by_one, batch, rtol=0, atol=1e-15)
             assert frames.orientation_by_distance(1.5).shape == (4,)
+
+
+def _rmf_curves():
+    """A helix, a random walk, a closed loop, a curve with zero tangents and a repeated point."""
+    rng = np.random.default_rng(4)
+    angle = np.linspace(0.0, 4.0 * np.pi, 13)
+    helix = np.column_stack([np.cos(angle), np.sin(angle), 0.3 * angle])
+    walk = np.cumsum(rng.uniform(-1.0, 1.0, (12, 3)), axis=0)
+    turn = angle[:6]  # a closed loop of 6 points (angle[6] would repeat the first)
+    loop = np.column_stack([np.cos(turn), np.sin(turn), 0.2 * np.sin(3 * turn)])
+    stops = np.array([[0, 0, 0], [1, 1, 0.5], [2, 0, 1], [3.5, 1, 0], [4, 3, 2], [4, 3, 2]])
+    tangents = np.gradient(stops, axis=0)
+    tangents[[0, 2, 4, 5]] = 0.0  # zero-speed knots, and a point segment at the end
+    # a straight stop (P' = P'' = 0: P = p0 + (p1 - p0) t**3), a straight segment (the helper
+    # across the middle tangent), a hairpin and a turn from -x over +y to +z (the helper
+    # limit halves it)
+    bends = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [2, 0.1, 0], [1, 0.1, 0.05], [1, 2, 1]])
+    bend_tangents = np.array([[0, 0, 0], [3, 0, 0], [1, 0, 0], [-1, 0, 0], [-3, 0, 0], [0, 0, 3]])
+    return {
+        "stop-straight-hairpin": HermiteSpline(bends, bend_tangents),
+        "helix": catmull_rom(helix),
+        "walk": catmull_rom(walk),
+        "loop": catmull_rom(loop, closed=True),
+        "zero-tangents": HermiteSpline(stops, tangents),
+    }
+
+
+@pytest.mark.parametrize("tolerance", [1e-10, 1e-7])
+@pytest.mark.parametrize(
+    "name", ["helix", "walk", "loop", "zero-tangents", "stop-straight-hairpin"]
+)
+def test_build_rmf_matches_reference(name, tolerance):
+    # the same pieces (the decisions agree), and the same values to rounding: the series are
+    # sums of 17 values of O(1), the end normal is carried through every piece
+    table = ArcLengthTable(_rmf_curves()[name])
+    coefficients = unpack(table._buffer)[0]
+    start = reference.perpendicular(np.array([0.0, 0.0, 1.0]), table.sample_by_distance(0.0, nu=1))
+    fast = kernels.build_rmf(coefficients, start, tolerance)
+    slow = reference.build_rmf(coefficients, start, tolerance)
+    bounds, helpers, series, offsets, stats = fast
+    assert bounds.shape[0] == stats[1] > table.spline.n_segments - 2
+    np.testing.assert_array_equal(bounds, slow[0])
+    np.testing.assert_array_equal(offsets, slow[3])
+    np.testing.assert_allclose(helpers, slow[1], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(series, slow[2], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(stats[[1, 2, 3]], slow[4][[1, 2, 3]])
+    np.testing.assert_allclose(stats[4:7], slow[4][4:7], rtol=0, atol=1e-12)
+    # the error estimates: tails and cut terms where the rate is rounding noise differ by ulps
+    np.testing.assert_allclose(stats[[0, 7, 8, 9]], slow[4][[0, 7, 8, 9]], rtol=1e-6, atol=1e-15)
