@@ -179,6 +179,34 @@ def _matrix_quaternion(m: FloatArray, out: FloatArray) -> None:
         out[k] = sign * out[k] / norm + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
+@kernel(nogil=True, inline="always")
+def _store_frame(
+    tangent: FloatArray,
+    normal: FloatArray,
+    body: FloatArray,
+    world: FloatArray,
+    frame: FloatArray,
+    quaternion: FloatArray,
+) -> None:
+    """Rows T, N, B = T x N into ``frame`` (3, 3), and the body's quaternion into ``quaternion``.
+
+    ``world`` (3, 3) is scratch: [T N B] (as columns) times ``body`` transposed.
+    """
+    for j in range(3):
+        frame[0, j] = tangent[j]
+        frame[1, j] = normal[j]
+    frame[2, 0] = tangent[1] * normal[2] - tangent[2] * normal[1]
+    frame[2, 1] = tangent[2] * normal[0] - tangent[0] * normal[2]
+    frame[2, 2] = tangent[0] * normal[1] - tangent[1] * normal[0]
+    for row in range(3):
+        for col in range(3):
+            total = 0.0
+            for j in range(3):
+                total += frame[j, row] * body[col, j]
+            world[row, col] = total
+    _matrix_quaternion(world, quaternion)
+
+
 @kernel(
     nb.void(
         readonly_array(1), readonly_array(2), readonly_array(2), readonly_array(2),
@@ -263,21 +291,7 @@ def query_frames(nodes: FloatArray, node_positions: FloatArray, node_tangents: F
                 for j in range(3):
                     normal[j] = candidate[j]
         _rotate_in_place(normal, tangents[q], angles[q])
-        t = tangents[q]
-        for j in range(3):
-            frames[q, 0, j] = t[j]
-            frames[q, 1, j] = normal[j]
-        frames[q, 2, 0] = t[1] * normal[2] - t[2] * normal[1]
-        frames[q, 2, 1] = t[2] * normal[0] - t[0] * normal[2]
-        frames[q, 2, 2] = t[0] * normal[1] - t[1] * normal[0]
-        # world = [T N B] (as columns) times body transposed
-        for r in range(3):
-            for c in range(3):
-                total = 0.0
-                for j in range(3):
-                    total += frames[q, j, r] * body[c, j]
-                world[r, c] = total
-        _matrix_quaternion(world, quaternions[q])
+        _store_frame(tangents[q], normal, body, world, frames[q], quaternions[q])
 
 
 # -- rotation-minimizing frames as an angle about a reference frame ----------------------------
@@ -631,16 +645,4 @@ def query_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
         for j in range(3):
             normal[j] = ca * r[j] + sa * s[j]
         _rotate_in_place(normal, t, angles[q])
-        for j in range(3):
-            frames[q, 0, j] = t[j]
-            frames[q, 1, j] = normal[j]
-        frames[q, 2, 0] = t[1] * normal[2] - t[2] * normal[1]
-        frames[q, 2, 1] = t[2] * normal[0] - t[0] * normal[2]
-        frames[q, 2, 2] = t[0] * normal[1] - t[1] * normal[0]
-        for row in range(3):
-            for col in range(3):
-                total = 0.0
-                for j in range(3):
-                    total += frames[q, j, row] * body[col, j]
-                world[row, col] = total
-        _matrix_quaternion(world, quaternions[q])
+        _store_frame(t, normal, body, world, frames[q], quaternions[q])
