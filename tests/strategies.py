@@ -105,3 +105,12 @@ def polyline_self_intersects(curve: np.ndarray) -> bool:
     d3, d4 = orient(q1, q2, p1), orient(q1, q2, p2)
     proper = (d1 * d2 < 0) & (d3 * d4 < 0)
     return bool(proper.any())
+
+
+def cached_tables(spline):
+    """The arc-length tables ``hermite.sample_by_distance`` keeps for ``spline``, by options."""
+    return {
+        key[1:]: value
+        for key, value in spline._memo.items()
+        if isinstance(key, tuple) and key[0] == "ArcLengthTable"
+    }

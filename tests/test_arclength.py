@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 import hermite
 import hermite.arclength
 from arclength_truth import EPS, Truth, speed_minima
-from hermite import ArcLengthTable, HermiteSpline, catmull_rom
-from strategies import separated_points
+from hermite import ArcLengthTable, HermiteSpline, catmull_rom, frame_table
+from strategies import cached_tables, separated_points
 
 TOLERANCES = (1e-6, 1e-10, 1e-12)
 alphas = st.sampled_from([0.0, 0.5])
@@ -737,11 +737,11 @@ def test_module_function_matches_table_and_caches(spline, seed):
                 table.sample_by_distance(d, nu=nu),
             )
         key = (options.get("samples_per_segment"), options.get("tolerance"), "clamp")
-        cached = hermite.arclength._cached_tables(spline)[key]
+        cached = cached_tables(spline)[key]
         assert isinstance(cached, ArcLengthTable)
         hermite.sample_by_distance(spline, 0.5, **options)
-        assert hermite.arclength._cached_tables(spline)[key] is cached
-    assert len(hermite.arclength._cached_tables(spline)) == 3
+        assert cached_tables(spline)[key] is cached
+    assert len(cached_tables(spline)) == 3
 
 
 def test_module_function_out_of_range():
@@ -752,8 +752,8 @@ def test_module_function_out_of_range():
         hermite.sample_by_distance(spline, [float("nan")])
     clamped = hermite.sample_by_distance(spline, -1.0)
     np.testing.assert_allclose(clamped, spline.points[0], rtol=0, atol=1e-12)
-    table = hermite.arclength._cached_tables(spline)[(None, None, "error")]
-    assert table is hermite.arclength._cached_tables(spline)[(None, None, "error")]
+    table = cached_tables(spline)[(None, None, "error")]
+    assert table is cached_tables(spline)[(None, None, "error")]
     np.testing.assert_array_equal(
         hermite.sample_by_distance(spline, [0.5], out_of_range="error"),
         table.sample_by_distance([0.5]),
@@ -1078,8 +1078,8 @@ def test_numpy_float_distances_match_python_floats():
 
 def test_frame_options_spelled_out_share_the_default_table():
     table = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [4.0, 1.0, 0.0], [5.0, 5.0, 1.0]]))
-    assert table.frames() is table.frames(up=(0, 0, 1))
-    assert table.frames() is table.frames(mode="rotation_minimizing", up=[0.0, 0.0, 1.0])
-    assert table.frames() is not table.frames(mode="frenet")
+    assert frame_table(table) is frame_table(table, up=(0, 0, 1))
+    assert frame_table(table) is frame_table(table, mode="rotation_minimizing", up=[0.0, 0.0, 1.0])
+    assert frame_table(table) is not frame_table(table, mode="frenet")
     with pytest.raises(TypeError, match="wobble"):
-        table.frames(wobble=1)
+        frame_table(table, wobble=1)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hermite import ArcLengthTable, catmull_rom
-from hermite._arclength_reference import unpack
+from hermite._table_layout import unpack
 from hermite.edit import EditablePath
 
 EPS = np.finfo(float).eps

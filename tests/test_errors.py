@@ -384,7 +384,7 @@ CASES = [
             "`spline` is out of range for float64 arc lengths: its derivative coefficients "
             "reach 1e-200, outside [1e-150, 1e150]; rescale the curve"
         ),
-        id="arclength-tiny-spline",
+        id="arclength_build-tiny-spline",
     ),
     pytest.param(
         lambda: ArcLengthTable(HermiteSpline(TWO, [[1e151], [0.0]])),
@@ -393,7 +393,7 @@ CASES = [
             "`spline` is out of range for float64 arc lengths: "
             "its derivative coefficients reach 2e+151"
         ),
-        id="arclength-huge-spline",
+        id="arclength_build-huge-spline",
     ),
     pytest.param(
         lambda: table2d().sample_by_distance(np.array([0.5, np.nan])),
@@ -490,37 +490,37 @@ CASES = [
         lambda: ArcLengthTable(line2d(), samples_per_segment=2.5),
         TypeError,
         esc("`samples_per_segment` must be an integer, got 2.5"),
-        id="arclength-float-samples",
+        id="validation-float-samples",
     ),
     pytest.param(
         lambda: sample_by_distance(line2d(), 0.5, samples_per_segment=True),
         TypeError,
         esc("`samples_per_segment` must be an integer, got True"),
-        id="arclength-boolean-samples-function",
+        id="validation-boolean-samples-function",
     ),
     pytest.param(
         lambda: ArcLengthTable(line2d(), samples_per_segment=0),
         ValueError,
         esc("`samples_per_segment` must be in [1, 1000000], got 0"),
-        id="arclength-zero-samples",
+        id="validation-zero-samples",
     ),
     pytest.param(
         lambda: ArcLengthTable(line2d(), tolerance="1e-8"),
         TypeError,
         esc("`tolerance` must be a real number, got '1e-8'"),
-        id="arclength-string-tolerance",
+        id="validation-string-tolerance",
     ),
     pytest.param(
         lambda: ArcLengthTable(line2d(), tolerance=1.0),
         ValueError,
         esc("`tolerance` must lie in [1e-14, 0.1], got 1.0"),
-        id="arclength-tolerance-too-loose",
+        id="validation-tolerance-too-loose",
     ),
     pytest.param(
         lambda: sample_by_distance(line2d(), 0.5, tolerance=1e-15),
         ValueError,
         esc("`tolerance` must lie in [1e-14, 0.1], got 1e-15"),
-        id="arclength-tolerance-too-tight-function",
+        id="validation-tolerance-too-tight-function",
     ),
     pytest.param(
         lambda: sample_by_distance(table2d(), 0.5),

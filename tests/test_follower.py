@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from hermite import ArcLengthTable, FrameTable, HermiteSpline, catmull_rom, quaternion
+from hermite import (
+    ArcLengthTable,
+    FrameTable,
+    HermiteSpline,
+    catmull_rom,
+    orientation_by_distance,
+    quaternion,
+)
 from hermite.follower import DistanceProfile, Follower
 
 UNEVEN = [[0.0, 0.0], [0.3, 0.1], [4.0, 0.5], [4.5, 3.0], [4.6, 3.1], [9.0, 6.0]]
@@ -91,7 +98,7 @@ def test_ping_pong_turns_back_at_both_ends_and_faces_the_way_it_goes():
         forward, -table.sample_by_distance(follower.distance, nu=1), atol=1e-9
     )
     up = quaternion.rotate(orientation, [0.0, 0.0, 1.0])
-    frame_up = quaternion.rotate(table.orientation_by_distance(follower.distance), [0, 0, 1.0])
+    frame_up = quaternion.rotate(orientation_by_distance(table, follower.distance), [0, 0, 1.0])
     np.testing.assert_allclose(up, frame_up, atol=1e-12)  # turned about the up axis
     # and back at the start it turns forward again
     follower.step((length - 1.5) / 2.0 + 0.25)

@@ -33,7 +33,15 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
 import hermite
-from hermite import ArcLengthTable, FrameTable, HermiteSpline, catmull_rom
+from hermite import (
+    ArcLengthTable,
+    FrameTable,
+    HermiteSpline,
+    catmull_rom,
+    frame_table,
+    orientation_by_distance,
+    transform_by_distance,
+)
 from hermite.car import demo_track
 from hermite.frames import FRAME_MODES
 
@@ -475,9 +483,11 @@ def test_frames_pickle_and_cache_with_their_tolerance():
     np.testing.assert_array_equal(
         copy.orientation_by_distance(d), frames.orientation_by_distance(d)
     )
-    assert table.frames(tolerance=1e-10) is table.frames()  # the default, filled in
-    assert table.frames(tolerance=1e-8) is not table.frames()
-    assert table.frames(tolerance=1e-8).max_error == FrameTable(table, tolerance=1e-8).max_error
+    assert frame_table(table, tolerance=1e-10) is frame_table(table)  # the default, filled in
+    assert frame_table(table, tolerance=1e-8) is not frame_table(table)
+    assert (
+        frame_table(table, tolerance=1e-8).max_error == FrameTable(table, tolerance=1e-8).max_error
+    )
 
 
 @pytest.mark.parametrize("up", [(0, 0, 1), (0, 1, 0), (1, 2, 3)])
@@ -893,7 +903,7 @@ def test_table_orientation_matches_frame_table(mode):
     table = table_of("helix")
     d = queries(table)
     expected = FrameTable(table, mode=mode).orientation_by_distance(d)
-    np.testing.assert_array_equal(table.orientation_by_distance(d, mode=mode), expected)
+    np.testing.assert_array_equal(orientation_by_distance(table, d, mode=mode), expected)
     options = {
         "mode": mode,
         "up": (0.0, 1.0, 0.0),
@@ -901,12 +911,12 @@ def test_table_orientation_matches_frame_table(mode):
         "up_axis": (0, 1, 0),
     }
     np.testing.assert_array_equal(
-        table.orientation_by_distance(d, **options),
+        orientation_by_distance(table, d, **options),
         FrameTable(table, **options).orientation_by_distance(d),
     )
     roll = ([1.0, 3.0], [0.2, -0.4])
     np.testing.assert_array_equal(
-        table.orientation_by_distance(d, mode=mode, roll=roll),
+        orientation_by_distance(table, d, mode=mode, roll=roll),
         FrameTable(table, mode=mode, roll=roll).orientation_by_distance(d),
     )
 
@@ -915,12 +925,12 @@ def test_table_orientation_defaults_to_rotation_minimizing():
     table = table_of("walk6")
     d = queries(table)
     np.testing.assert_array_equal(
-        table.orientation_by_distance(d), frames_of("walk6").orientation_by_distance(d)
+        orientation_by_distance(table, d), frames_of("walk6").orientation_by_distance(d)
     )
-    assert table.frames() is table.frames()
-    assert table.frames(mode="frenet") is table.frames(mode="frenet")
-    assert table.frames(mode="frenet").mode == "frenet"
-    assert table.frames(up=(0, 1, 0)) is not table.frames(up=(0, 0, 1))
+    assert frame_table(table) is frame_table(table)
+    assert frame_table(table, mode="frenet") is frame_table(table, mode="frenet")
+    assert frame_table(table, mode="frenet").mode == "frenet"
+    assert frame_table(table, up=(0, 1, 0)) is not frame_table(table, up=(0, 0, 1))
 
 
 @pytest.mark.parametrize("shape", [(), (5,), (2, 3)])
@@ -929,11 +939,11 @@ def test_transform_shapes_and_values(shape, mode):
     table = table_of("closed12")
     rng = np.random.default_rng(7)
     d = rng.uniform(0.0, table.length, shape)
-    positions, q = table.transform_by_distance(d, mode=mode)
+    positions, q = transform_by_distance(table, d, mode=mode)
     assert positions.shape == (*shape, 3)
     assert q.shape == (*shape, 4)
     np.testing.assert_array_equal(positions, table.sample_by_distance(d))
-    np.testing.assert_array_equal(q, table.orientation_by_distance(d, mode=mode))
+    np.testing.assert_array_equal(q, orientation_by_distance(table, d, mode=mode))
     frames = FrameTable(table, mode=mode)
     tangent, normal, binormal = frames.frames_by_distance(d)
     assert tangent.shape == normal.shape == binormal.shape == (*shape, 3)
@@ -945,7 +955,7 @@ def test_transform_shapes_and_values(shape, mode):
 
 def test_transform_of_a_python_float():
     table = table_of("helix")
-    positions, q = table.transform_by_distance(2.5)
+    positions, q = transform_by_distance(table, 2.5)
     assert positions.shape == (3,)
     assert q.shape == (4,)
     np.testing.assert_array_equal(positions, table.sample_by_distance(2.5))
@@ -971,7 +981,7 @@ def test_unknown_mode(mode):
     with pytest.raises(ValueError, match="`mode`"):
         FrameTable(table_of("helix"), mode=mode)
     with pytest.raises(ValueError, match="`mode`"):
-        table_of("helix").orientation_by_distance(1.0, mode=mode)
+        orientation_by_distance(table_of("helix"), 1.0, mode=mode)
 
 
 @pytest.mark.parametrize(
@@ -991,7 +1001,7 @@ def test_non_finite_distances(bad):
         frames.frames_by_distance,
         frames.orientation_by_distance,
         frames.transform_by_distance,
-        table_of("helix").orientation_by_distance,
+        functools.partial(orientation_by_distance, table_of("helix")),
     )
     for query in calls:
         with pytest.raises(ValueError, match="`d`"):

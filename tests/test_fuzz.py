@@ -57,7 +57,9 @@ from hermite import (
     hermite_basis,
     hermite_matrix,
     kochanek_bartels,
+    orientation_by_distance,
     sample_by_distance,
+    transform_by_distance,
 )
 from hermite import quaternion as quat
 
@@ -524,7 +526,13 @@ out_of_range_options = st.sampled_from(("clamp", "error", None, "wrap", 0, ["cla
     out_of_range=out_of_range_options,
 )
 def test_fuzz_arclength_table_constructor(spline, samples, tolerance, out_of_range):
-    table = check_call(ArcLengthTable, spline, samples, tolerance, out_of_range)
+    table = check_call(
+        ArcLengthTable,
+        spline,
+        samples_per_segment=samples,
+        tolerance=tolerance,
+        out_of_range=out_of_range,
+    )
     if table is not None:
         assert table.segment_lengths.shape == (spline.n_segments,)
         assert table.length >= 0.0
@@ -822,10 +830,10 @@ def test_fuzz_frame_table(table, options, data):
 def test_fuzz_table_orientation_shortcuts(table, options, data):
     note(_show(table))
     d = data.draw(hostile(distance_queries(table.length, np.array([0.0]))), label="d")
-    q = check_call(table.orientation_by_distance, d, **options)
+    q = check_call(orientation_by_distance, table, d, **options)
     if q is not None:
         assert q.shape == (*np.shape(np.asarray(d)), 4)
-    check_call(table.transform_by_distance, d, **options)
+    check_call(transform_by_distance, table, d, **options)
 
 
 @given(table=junk)
@@ -1106,7 +1114,7 @@ def test_orientation_shortcut_with_a_scalar_roll_angle():
     np.asarray on the ragged pair: numpy's 'inhomogeneous shape' ValueError names nothing."""
     table = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [2.0, 0.0, 1.0]]))
     assert check_call(FrameTable, table, roll=([0.0], 0.5)) is not None
-    check_call(table.orientation_by_distance, 1.0, roll=([0.0], 0.5))
+    check_call(orientation_by_distance, table, 1.0, roll=([0.0], 0.5))
 
 
 def test_frames_at_the_end_of_a_curve_ending_in_a_repeated_point():

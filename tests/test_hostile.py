@@ -29,8 +29,11 @@ from hermite import (
     FrameTable,
     HermiteSpline,
     catmull_rom,
+    frame_table,
+    orientation_by_distance,
 )
 from hermite._cache import MAX_DERIVED
+from strategies import cached_tables
 
 SQUARE = [[0.0, 0.0, 0.0], [4.0, 0.0, 0.5], [4.0, 4.0, 1.0], [0.0, 4.0, 0.5]]
 
@@ -47,18 +50,18 @@ def test_frame_tables_per_table_are_bounded():
     ups = np.random.default_rng(0).normal(size=(60, 3)) + np.array([0.0, 0.0, 3.0])
     kept = []
     for up in ups:
-        table.orientation_by_distance(1.0, up=tuple(up))
+        orientation_by_distance(table, 1.0, up=tuple(up))
         kept.append(len(table._memo))
     assert max(kept) == MAX_DERIVED
     # the most recent ones are the ones kept: asking again returns the same object
-    assert table.frames(up=tuple(ups[-1])) is table.frames(up=tuple(ups[-1]))
+    assert frame_table(table, up=tuple(ups[-1])) is frame_table(table, up=tuple(ups[-1]))
 
 
 def test_tables_per_spline_are_bounded():
     spline = catmull_rom([[0.0, 0.0], [3.0, 1.0], [4.0, 5.0]])
     for k in range(30):
         hermite.sample_by_distance(spline, 1.0, tolerance=1e-10 * (1 + k))
-    assert len(hermite.arclength._cached_tables(spline)) == MAX_DERIVED
+    assert len(cached_tables(spline)) == MAX_DERIVED
 
 
 def test_dropping_the_last_reference_frees_a_spline_and_its_cached_table():
@@ -66,7 +69,7 @@ def test_dropping_the_last_reference_frees_a_spline_and_its_cached_table():
     hermite.sample_by_distance(spline, 1.0)
     hermite.closest_parameter(spline, [1.0, 1.0, 0.0])  # the box hierarchy is cached too
     table = ArcLengthTable(spline)
-    table.frames()
+    frame_table(table)
     spline_ref, table_ref = weakref.ref(spline), weakref.ref(table)
     gc.disable()  # only reference counting: a cycle would keep them alive
     try:
@@ -79,7 +82,7 @@ def test_dropping_the_last_reference_frees_a_spline_and_its_cached_table():
 
 def test_cached_frames_are_built_on_an_equal_twin():
     table = loop3d()
-    frames = table.frames()
+    frames = frame_table(table)
     assert frames.table == table
     assert hash(frames.table) == hash(table)
     follower = Follower(table, frames=frames)  # a cached table's frames are accepted
@@ -93,7 +96,7 @@ def test_eight_threads_asking_for_frames_share_one_build():
 
     def ask(k):
         barrier.wait()
-        results[k] = table.frames()
+        results[k] = frame_table(table)
 
     threads = [threading.Thread(target=ask, args=(k,)) for k in range(8)]
     for thread in threads:
@@ -112,7 +115,7 @@ def test_followers_build_frames_only_when_asked_for_orientation():
     _, orientation = follower.step(0.1)  # a pose asks for the orientation: now they are built
     assert len(table._memo) == 1
     np.testing.assert_allclose(
-        orientation, table.frames().orientation_by_distance(follower.distance), atol=1e-15
+        orientation, frame_table(table).orientation_by_distance(follower.distance), atol=1e-15
     )
 
 

@@ -114,7 +114,7 @@ import inspect, json, pkgutil, sys
 import hermite
 kernels = {}
 for info in pkgutil.iter_modules(hermite.__path__):
-    if info.name.startswith("_") and info.name.endswith("_kernels"):
+    if info.name.startswith("_") and info.name.endswith(("_kernels", "_kernel_tools")):
         module = __import__(f"hermite.{info.name}", fromlist=["_"])
         for name, function in vars(module).items():
             if inspect.isfunction(function) and function.__module__ == module.__name__:
@@ -133,7 +133,7 @@ print(json.dumps([repr(result), sorted(kernels.values()), sorted(ran), sorted(en
 
 # Kernels warm_up() does not need: buffer growth in certified table builds, which the tiny
 # warm-up curve never outgrows (and whose compiled code import has already loaded).
-_NOT_WARMED = {"_arclength_kernels._grow", "_arclength_kernels._grow_rows"}
+_NOT_WARMED = {"_kernel_tools.grow", "_kernel_tools.grow_rows"}
 
 
 @pytest.fixture(scope="module")
@@ -151,7 +151,7 @@ def _kernel_dispatchers():
     """The compiled kernels of this process by "module.name" (none with NUMBA_DISABLE_JIT=1)."""
     found = {}
     for info in pkgutil.iter_modules(hermite.__path__):
-        if info.name.startswith("_") and info.name.endswith("_kernels"):
+        if info.name.startswith("_") and info.name.endswith(("_kernels", "_kernel_tools")):
             module = importlib.import_module(f"hermite.{info.name}")
             for name, value in vars(module).items():
                 if isinstance(value, Dispatcher) and value.py_func.__module__ == module.__name__:

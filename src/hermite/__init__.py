@@ -17,13 +17,13 @@ The programs behind ``python -m hermite`` (:mod:`hermite.demo`, :mod:`hermite.ca
 and need matplotlib.
 """
 
-from hermite import quaternion
+from hermite import _compat, quaternion
 from hermite.arclength import ArcLengthTable, sample_by_distance
 from hermite.basis import HERMITE_MATRIX, hermite_basis, hermite_matrix
 from hermite.closest import closest_parameter
 from hermite.edit import EditablePath
 from hermite.follower import DistanceProfile, Follower
-from hermite.frames import FrameTable
+from hermite.frames import FrameTable, frame_table, orientation_by_distance, transform_by_distance
 from hermite.spline import HermiteSpline
 from hermite.tangents import catmull_rom, kochanek_bartels
 
@@ -37,15 +37,20 @@ __all__ = [
     "HermiteSpline",
     "catmull_rom",
     "closest_parameter",
+    "frame_table",
     "hermite_basis",
     "hermite_matrix",
     "kochanek_bartels",
+    "orientation_by_distance",
     "quaternion",
     "sample_by_distance",
+    "transform_by_distance",
     "warm_up",
 ]
 
-__version__ = "0.1.0"
+__version__ = "0.2.0.dev0"
+
+_compat.attach()  # the deprecated frame methods of ArcLengthTable, until 0.3
 
 
 def warm_up() -> None:

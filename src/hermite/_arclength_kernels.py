@@ -1,17 +1,13 @@
-"""Numba kernels for arc-length tables; :mod:`hermite._arclength_reference` is their NumPy twin.
+"""Numba kernels that query arc-length tables: parameter, point and distance by distance.
 
-A table is a sequence of ``m`` intervals of the spline parameter, ``[u_nodes[j], u_nodes[j+1]]``,
-each inside one segment, with the distance ``s_nodes[j]`` at its start. Within interval ``j``,
-``sigma = (s - s_j) / (s_{j+1} - s_j)`` in [0, 1] maps to the parameter linearly (chord tables,
-``inverse`` of width 0) or through a Chebyshev series ``inverse[j]`` of degree 16 taking
-``2 sigma - 1`` to ``2 (u - u_j) / (u_{j+1} - u_j) - 1`` (certified tables).
+Their NumPy twins are in :mod:`hermite._arclength_reference`; the tables are built by
+:mod:`hermite._arclength_build_kernels` and laid out as :mod:`hermite._table_layout` says.
+Within interval ``j``, ``sigma = (s - s_j) / (s_{j+1} - s_j)`` in [0, 1] maps to the parameter
+linearly (chord tables, ``inverse`` of width 0) or through the interval's Chebyshev series
+(certified tables).
 
 Small helpers that take arrays are inlined (``inline="always"``): a call between jitted
 functions that passes arrays costs reference-count updates, which dominate a short query.
-
-For one cheap call from Python, everything a query needs lives in one float64 buffer (see
-:func:`hermite._arclength_reference.pack`): passing one array to a jitted function costs far
-less than passing seven.
 """
 
 from __future__ import annotations
@@ -20,387 +16,48 @@ import math
 
 import numba as nb
 import numpy as np
-import numpy.typing as npt
 
-from hermite._arclength_reference import (
-    CC_CUMULATIVE,
-    CC_NODES,
-    CHEB_FROM_VALUES,
-    GL_NODES,
-    GL_WEIGHTS,
-    INTEGRAL_FROM_VALUES,
-    MAX_DEPTH,
-    ZERO_SPEED,
-)
-from hermite._arclength_reference import INVERSE_ORDER as _INVERSE_ORDER
-from hermite._arclength_reference import ROUGH_CHORDS as _ROUGH_CHORDS
 from hermite._jit import kernel, readonly_array
+from hermite._kernel_tools import speed
+from hermite._quadrature import GL_NODES, GL_WEIGHTS, INVERSE_ORDER, ZERO_SPEED
 from hermite._spline_kernels import locate_segment
+from hermite._table_layout import (
+    BUCKET_SCALE,
+    CERTIFIED,
+    CLOSED,
+    DIM,
+    LENGTH,
+    N_BUCKETS,
+    N_INTERVALS,
+    N_SEGMENTS,
+    OFFSETS,
+    ORDER,
+)
 from hermite._validation import FloatArray
 
-__all__ = [
-    "bucket_starts",
-    "build_certified",
-    "chord_nodes",
-    "distance_at",
-    "locate_interval",
-    "param_at",
-    "sample",
-    "sample_one",
-]
+__all__ = ["distance_at", "locate_interval", "param_at", "sample", "sample_one"]
 
-# Positions in the buffer's header (see the reference's ``pack``).
-_N_SEGMENTS, _DIM, _N_INTERVALS, _ORDER, _N_BUCKETS, _BUCKET_SCALE, _LENGTH, _CLOSED = range(8)
-_CERTIFIED, _OFF_COEF, _OFF_U, _OFF_S, _OFF_INV, _OFF_BUCKET, _OFF_SEGFIRST = range(8, 15)
+Sections = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
 
 
 @kernel(nogil=True)
-def _unpack(buffer: FloatArray) -> tuple:  # type: ignore[type-arg]
-    n_segments, dim, m = int(buffer[_N_SEGMENTS]), int(buffer[_DIM]), int(buffer[_N_INTERVALS])
-    order, n_buckets = int(buffer[_ORDER]), int(buffer[_N_BUCKETS])
-    o = int(buffer[_OFF_COEF])
+def _unpack(buffer: FloatArray) -> Sections:
+    """The sections of :class:`hermite._table_layout.TableViews`, as a tuple of views."""
+    n_segments, dim, m = int(buffer[N_SEGMENTS]), int(buffer[DIM]), int(buffer[N_INTERVALS])
+    order, n_buckets = int(buffer[ORDER]), int(buffer[N_BUCKETS])
+    o = int(buffer[OFFSETS])
     coefficients = buffer[o : o + n_segments * 4 * dim].reshape((n_segments, 4, dim))
-    o = int(buffer[_OFF_U])
+    o = int(buffer[OFFSETS + 1])
     u_nodes = buffer[o : o + m + 1]
-    o = int(buffer[_OFF_S])
+    o = int(buffer[OFFSETS + 2])
     s_nodes = buffer[o : o + m + 1]
-    o = int(buffer[_OFF_INV])
+    o = int(buffer[OFFSETS + 3])
     inverse = buffer[o : o + m * order].reshape((m, order))
-    o = int(buffer[_OFF_BUCKET])
+    o = int(buffer[OFFSETS + 4])
     buckets = buffer[o : o + n_buckets + 1]
-    o = int(buffer[_OFF_SEGFIRST])
+    o = int(buffer[OFFSETS + 5])
     segment_first = buffer[o : o + n_segments + 1]
     return coefficients, u_nodes, s_nodes, inverse, buckets, segment_first
-
-
-@kernel(nogil=True, inline="always")
-def _speed(coefficients: FloatArray, segment: int, t: float) -> float:
-    """|P'(t)| on one segment, by Horner on the derivative."""
-    total = 0.0
-    for j in range(coefficients.shape[2]):
-        d = (3.0 * coefficients[segment, 3, j] * t + 2.0 * coefficients[segment, 2, j]) * t
-        d += coefficients[segment, 1, j]
-        total += d * d
-    return math.sqrt(total)
-
-
-@kernel(
-    nb.types.Tuple((nb.float64[::1], nb.float64[::1]))(readonly_array(3), nb.int64),
-    nogil=True,
-)
-def chord_nodes(coefficients: FloatArray, samples: int) -> tuple[FloatArray, FloatArray]:
-    """Parameters and cumulative chord lengths at ``samples`` equal steps of every segment."""
-    n_segments, _, dim = coefficients.shape
-    u_nodes = np.empty(n_segments * samples + 1)
-    s_nodes = np.empty(n_segments * samples + 1)
-    previous = np.empty(dim)
-    u_nodes[0] = 0.0
-    s_nodes[0] = 0.0
-    total = 0.0
-    for i in range(n_segments):
-        for j in range(dim):  # each segment from its own exact start point
-            previous[j] = coefficients[i, 0, j]
-        for k in range(1, samples + 1):
-            t = k / samples
-            squared = 0.0
-            for j in range(dim):
-                c = coefficients[i, 3, j] * t + coefficients[i, 2, j]
-                current = (c * t + coefficients[i, 1, j]) * t + coefficients[i, 0, j]
-                squared += (current - previous[j]) ** 2
-                previous[j] = current
-            total += math.sqrt(squared)
-            u_nodes[i * samples + k] = i + t
-            s_nodes[i * samples + k] = total
-    return u_nodes, s_nodes
-
-
-@kernel(nogil=True)
-def _push_halves(
-    stack_a: FloatArray,
-    stack_b: FloatArray,
-    stack_depth: npt.NDArray[np.int64],
-    top: int,
-    a: float,
-    b: float,
-    depth: int,
-) -> int:
-    """Push the right half, then the left, so intervals are accepted left to right."""
-    middle = 0.5 * (a + b)
-    top += 1
-    stack_a[top], stack_b[top], stack_depth[top] = middle, b, depth + 1
-    top += 1
-    stack_a[top], stack_b[top], stack_depth[top] = a, middle, depth + 1
-    return top
-
-
-@kernel(nogil=True)
-def _grow(array: FloatArray, size: int) -> FloatArray:
-    bigger = np.empty(size)
-    bigger[: array.shape[0]] = array
-    return bigger
-
-
-@kernel(nogil=True)
-def _grow_rows(array: FloatArray, rows: int) -> FloatArray:
-    bigger = np.zeros((rows, array.shape[1]))
-    bigger[: array.shape[0]] = array
-    return bigger
-
-
-@kernel(nogil=True, inline="always")
-def _clenshaw_many(coefficients: FloatArray, x: FloatArray, upper: FloatArray,
-                   lower: FloatArray, out: FloatArray) -> None:  # fmt: skip
-    """Evaluate a Chebyshev series ``sum c_k T_k(x)`` at many points (Clenshaw), into ``out``.
-
-    The inner loop runs across the points, so the compiler can vectorise it; ``upper`` and
-    ``lower`` are scratch arrays of the size of ``x``.
-    """
-    n = x.shape[0]
-    for p in range(n):
-        upper[p] = 0.0
-        lower[p] = 0.0
-    for k in range(coefficients.shape[0] - 1, 0, -1):
-        c = coefficients[k]
-        for p in range(n):
-            value = 2.0 * x[p] * upper[p] - lower[p] + c
-            lower[p] = upper[p]
-            upper[p] = value
-    for p in range(n):
-        out[p] = x[p] * upper[p] - lower[p] + coefficients[0]
-
-
-@kernel(nogil=True)
-def _invert_nodes(
-    integral: FloatArray,
-    node_s: FloatArray,
-    speeds: FloatArray,
-    coefficients: FloatArray,
-    segment: int,
-    a: float,
-    half: float,
-    work: FloatArray,
-    out: FloatArray,
-) -> None:
-    """Solve for ``x`` in [-1, 1] where ``half * integral(x)`` hits each Chebyshev fraction.
-
-    The targets are the Chebyshev fractions of the interval's length; ``work`` is scratch of
-    shape (7, n).
-
-    The first guess is the cubic Hermite interpolant of ``x(s)`` between the two nearest nodes
-    (slopes ``dx/ds = 1 / (half |P'|)``); Newton steps, taken for all points together and kept
-    inside a bisection bracket, polish it.
-    """
-    n = CC_NODES.shape[0]
-    length = node_s[n - 1]
-    target, low, high, residual, upper, lower = work[0], work[1], work[2], work[3], work[4], work[5]
-    j = 0
-    for k in range(n):
-        target[k] = 0.5 * (CC_NODES[k] + 1.0) * length
-        while j < n - 2 and node_s[j + 1] <= target[k]:
-            j += 1
-        low[k], high[k] = CC_NODES[j], CC_NODES[j + 1]
-        span = node_s[j + 1] - node_s[j]
-        theta = (target[k] - node_s[j]) / span if span > 0.0 else 0.5
-        x = low[k] + (high[k] - low[k]) * theta
-        if speeds[j] > 0.0 and speeds[j + 1] > 0.0:
-            guess = (
-                low[k] * (1.0 + 2.0 * theta) * (1.0 - theta) ** 2
-                + high[k] * theta * theta * (3.0 - 2.0 * theta)
-                + span / (half * speeds[j]) * theta * (1.0 - theta) ** 2
-                + span / (half * speeds[j + 1]) * theta * theta * (theta - 1.0)
-            )
-            if low[k] <= guess <= high[k]:
-                x = guess
-        out[k] = x
-    for _ in range(60):
-        _clenshaw_many(integral, out, upper, lower, residual)
-        largest = 0.0
-        for k in range(1, n - 1):
-            x = out[k]
-            excess = half * residual[k] - target[k]
-            if excess > 0.0:
-                high[k] = x
-            else:
-                low[k] = x
-            slope = half * _speed(coefficients, segment, a + half * (x + 1.0))
-            step = excess / slope if slope > 0.0 else math.inf
-            candidate = x - step
-            if abs(step) > 1e-9 and not low[k] <= candidate <= high[k]:
-                candidate = 0.5 * (low[k] + high[k])
-                step = math.inf if high[k] - low[k] > 1e-15 else 0.0
-            out[k] = candidate
-            largest = max(largest, abs(step))
-        if largest <= 1e-9:  # one more Newton step from here would change x by ~1e-17
-            break
-    out[0], out[n - 1] = -1.0, 1.0
-
-
-@kernel(nogil=True, inline="always")
-def _rough_length(coefficients: FloatArray, segment: int) -> float:
-    """Sum of 16 equal-parameter chords of one segment: a lower bound of its length."""
-    total = 0.0
-    for k in range(1, _ROUGH_CHORDS + 1):
-        t0, t1 = (k - 1) / _ROUGH_CHORDS, k / _ROUGH_CHORDS
-        squared = 0.0
-        for j in range(coefficients.shape[2]):
-            c = coefficients[segment, :, j]
-            gap = ((c[3] * t1 + c[2]) * t1 + c[1]) * t1 - ((c[3] * t0 + c[2]) * t0 + c[1]) * t0
-            squared += gap * gap
-        total += math.sqrt(squared)
-    return total
-
-
-@kernel(
-    nb.types.Tuple((nb.float64[::1], nb.float64[::1], nb.float64[:, ::1], nb.float64[:, ::1]))(
-        readonly_array(3), nb.float64
-    ),
-    nogil=True,
-)
-def build_certified(
-    coefficients: FloatArray, tolerance: float
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Adaptive arc-length table with a spectral inverse ``u(s)`` on every interval.
-
-    Each segment gets an error budget of ``tolerance`` times its rough length (16 chords, a
-    lower bound of its length), and is bisected until, on every interval, (a) the tail of the
-    degree-16 Chebyshev interpolant of the speed ``|P'|`` bounds the length's quadrature error
-    by ``tolerance / 4`` of the interval's length (or by the interval's share of a quarter of
-    the budget, whichever is larger), and (b) the degree-16 Chebyshev interpolant of ``u`` in
-    the normalised distance misses the distance by at most a quarter of the budget at each of
-    the 15 interior quadrature nodes and the 16 points halfway between nodes. A segment's
-    intervals so depend on that segment alone: tables built in chunks, or edited a few
-    segments at a time, equal the table built in one go.
-
-    Returns ``u_nodes``, ``s_nodes``, ``inverse`` (m, 17: Chebyshev coefficients of the
-    interval's normalised parameter as a function of its normalised distance, both on
-    [-1, 1]) and per-segment ``stats`` (n_segments, 3): the largest inversion error, the summed
-    quadrature error estimates and the number of intervals left at the depth limit.
-    """
-    n_segments = coefficients.shape[0]
-    n = CC_NODES.shape[0]
-    capacity = 8 * n_segments + 16
-    u_nodes = np.empty(capacity + 1)
-    s_nodes = np.empty(capacity + 1)
-    inverse = np.zeros((capacity, n))
-    u_nodes[0] = 0.0
-    s_nodes[0] = 0.0
-    m = 0
-    total = 0.0
-    stats = np.zeros((n_segments, 3))
-    speeds = np.empty(n)
-    node_s = np.empty(n)
-    integral = np.empty(n + 1)
-    targets = np.empty(n)
-    trial = np.empty(n)
-    scaled = np.empty(n)
-    midpoints = np.empty(n - 1)
-    mid_speeds = np.empty(n - 1)
-    mid_s = np.empty(n - 1)
-    work = np.empty((7, n))
-    stack_a = np.empty(MAX_DEPTH + 2)
-    stack_b = np.empty(MAX_DEPTH + 2)
-    stack_depth = np.empty(MAX_DEPTH + 2, dtype=np.int64)
-    for i in range(n_segments):
-        budget = tolerance * _rough_length(coefficients, i)
-        top = 0
-        stack_a[0], stack_b[0], stack_depth[0] = 0.0, 1.0, 0
-        while top >= 0:
-            a, b, depth = stack_a[top], stack_b[top], stack_depth[top]
-            top -= 1
-            half = 0.5 * (b - a)
-            for k in range(n):
-                speeds[k] = _speed(coefficients, i, a + half * (CC_NODES[k] + 1.0))
-            tail = 0.0
-            for row in range(n - 2, n):
-                term = 0.0
-                for k in range(n):
-                    term += CHEB_FROM_VALUES[row, k] * speeds[k]
-                tail += abs(term)
-            fine = 0.0
-            for q in range(n):
-                fine += CC_CUMULATIVE[n - 1, q] * speeds[q]
-            fine *= half
-            estimate = 2.0 * half * tail
-            can_split = depth < MAX_DEPTH
-            # relative to the interval's length, with a floor that sums to budget / 4
-            allowed = 0.25 * max(tolerance * fine, budget * (b - a))
-            if can_split and estimate > allowed:
-                top = _push_halves(stack_a, stack_b, stack_depth, top, a, b, depth)
-                continue
-            for k in range(n - 1):
-                cumulative = 0.0
-                for q in range(n):
-                    cumulative += CC_CUMULATIVE[k, q] * speeds[q]
-                node_s[k] = half * cumulative
-            node_s[n - 1] = fine
-            error = 0.0
-            trial[:] = 0.0
-            trial[1] = 1.0  # a point (zero length): any parameter in it will do
-            if fine > 0.0:
-                for row in range(n + 1):
-                    term = 0.0
-                    for k in range(n):
-                        term += INTEGRAL_FROM_VALUES[row, k] * speeds[k]
-                    integral[row] = term
-                _invert_nodes(integral, node_s, speeds, coefficients, i, a, half, work, targets)
-                for row in range(n):
-                    term = 0.0
-                    for k in range(n):
-                        term += CHEB_FROM_VALUES[row, k] * targets[k]
-                    trial[row] = term
-                # check the inverse at the nodes and halfway between them (distances there
-                # from the integral's series): 31 points, none of them interpolation points
-                for k in range(n - 1):
-                    midpoints[k] = 0.5 * (CC_NODES[k] + CC_NODES[k + 1])
-                    mid_speeds[k] = _speed(coefficients, i, a + half * (midpoints[k] + 1.0))
-                _clenshaw_many(integral, midpoints, work[4, :-1], work[5, :-1], mid_s)
-                for k in range(n):
-                    scaled[k] = 2.0 * node_s[k] / fine - 1.0
-                _clenshaw_many(trial, scaled, work[4], work[5], work[6])
-                for k in range(1, n - 1):
-                    x = min(max(work[6, k], -1.0), 1.0)
-                    error = max(error, abs(x - CC_NODES[k]) * half * speeds[k])
-                for k in range(n - 1):
-                    scaled[k] = 2.0 * half * mid_s[k] / fine - 1.0
-                _clenshaw_many(trial, scaled[:-1], work[4, :-1], work[5, :-1], work[6, :-1])
-                for k in range(n - 1):
-                    x = min(max(work[6, k], -1.0), 1.0)
-                    error = max(error, abs(x - midpoints[k]) * half * mid_speeds[k])
-                if not math.isfinite(error):
-                    error = math.inf
-            if can_split and error > 0.25 * budget:
-                top = _push_halves(stack_a, stack_b, stack_depth, top, a, b, depth)
-                continue
-            if not can_split:
-                stats[i, 2] += 1.0
-            if m == capacity:
-                capacity *= 2
-                u_nodes = _grow(u_nodes, capacity + 1)
-                s_nodes = _grow(s_nodes, capacity + 1)
-                inverse = _grow_rows(inverse, capacity)
-            inverse[m] = trial
-            total += fine
-            stats[i, 0] = max(stats[i, 0], error)
-            stats[i, 1] += estimate
-            m += 1
-            u_nodes[m] = i + b
-            s_nodes[m] = total
-    return u_nodes[: m + 1], s_nodes[: m + 1], inverse[:m], stats
-
-
-@kernel(nb.void(readonly_array(1), nb.float64, nb.float64[::1]), nogil=True)
-def bucket_starts(s_nodes: FloatArray, scale: float, out: FloatArray) -> None:
-    """Fill ``out[b]`` with the last interval ``j`` where ``s_nodes[j] <= b / scale``.
-
-    One merge pass over the sorted nodes; results are clipped to [0, m - 1].
-    """
-    m = s_nodes.shape[0] - 1
-    j = 0
-    for b in range(out.shape[0]):
-        edge = b / scale if scale > 0.0 else 0.0
-        while j < m - 1 and s_nodes[j + 1] <= edge:
-            j += 1
-        out[b] = j
 
 
 @kernel(nogil=True, inline="always")
@@ -473,7 +130,7 @@ def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
     y = 2.0 * sigma - 1.0
     upper = 0.0
     lower = 0.0
-    for k in range(_INVERSE_ORDER - 1, 0, -1):
+    for k in range(INVERSE_ORDER - 1, 0, -1):
         temp = 2.0 * y * upper - lower + inverse[j, k]
         lower = upper
         upper = temp
@@ -554,7 +211,7 @@ def _evaluate_by_distance(
 @kernel(nogil=True)
 def _param_at_linear(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
     _, u_nodes, s_nodes, _, buckets, _ = _unpack(buffer)
-    scale, length, closed = buffer[_BUCKET_SCALE], buffer[_LENGTH], buffer[_CLOSED] != 0.0
+    scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
     for q in range(d.shape[0]):
         x = _wrap(d[q], length, closed, clamp)
         if math.isnan(x):
@@ -566,7 +223,7 @@ def _param_at_linear(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatA
 @kernel(nogil=True)
 def _param_at_chebyshev(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
     _, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
-    scale, length, closed = buffer[_BUCKET_SCALE], buffer[_LENGTH], buffer[_CLOSED] != 0.0
+    scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
     for q in range(d.shape[0]):
         x = _wrap(d[q], length, closed, clamp)
         if math.isnan(x):
@@ -581,7 +238,7 @@ def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) ->
 
     A distance is bad when it is not finite or, without ``clamp``, outside an open curve.
     """
-    if buffer[_ORDER] == 0:
+    if buffer[ORDER] == 0:
         return _param_at_linear(buffer, d, clamp, out)
     return _param_at_chebyshev(buffer, d, clamp, out)
 
@@ -623,9 +280,9 @@ def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatAr
         return bad
     coefficients = _unpack(buffer)[0]
     if nu == 0:
-        _positions(coefficients, u, buffer[_CLOSED] != 0.0, out)
+        _positions(coefficients, u, buffer[CLOSED] != 0.0, out)
     else:
-        _derivatives_by_distance(coefficients, u, nu, buffer[_CLOSED] != 0.0, out)
+        _derivatives_by_distance(coefficients, u, nu, buffer[CLOSED] != 0.0, out)
     return -1
 
 
@@ -633,14 +290,14 @@ def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatAr
 def sample_one(buffer: FloatArray, d: float, nu: int, out: FloatArray) -> None:
     """One already validated distance in [0, length]: the scalar fast path of :func:`sample`."""
     coefficients, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
-    scale = buffer[_BUCKET_SCALE]
-    if buffer[_ORDER] == 0:
+    scale = buffer[BUCKET_SCALE]
+    if buffer[ORDER] == 0:
         u = _param_linear(buckets, scale, u_nodes, s_nodes, d)
     else:
         u = _param_chebyshev(buckets, scale, u_nodes, s_nodes, inverse, d)
     dim = coefficients.shape[2]
     row = out.reshape((1, dim))
-    closed = buffer[_CLOSED] != 0.0
+    closed = buffer[CLOSED] != 0.0
     if nu == 0:  # no scratch needed
         _evaluate_by_distance(coefficients, u, 0, closed, row, 0, out, out)
     else:
@@ -657,8 +314,8 @@ def distance_at(buffer: FloatArray, u: FloatArray, out: FloatArray) -> int:
     """
     coefficients, u_nodes, s_nodes, _, _, segment_first = _unpack(buffer)
     n_segments = coefficients.shape[0]
-    closed = buffer[_CLOSED] != 0.0
-    certified = buffer[_CERTIFIED] != 0.0
+    closed = buffer[CLOSED] != 0.0
+    certified = buffer[CERTIFIED] != 0.0
     for q in range(u.shape[0]):
         x = u[q]
         if not math.isfinite(x):
@@ -679,7 +336,7 @@ def distance_at(buffer: FloatArray, u: FloatArray, out: FloatArray) -> int:
             half = 0.5 * (x - start)
             total = 0.0
             for k in range(GL_NODES.shape[0]):
-                total += GL_WEIGHTS[k] * _speed(
+                total += GL_WEIGHTS[k] * speed(
                     coefficients, segment, start - segment + half * (GL_NODES[k] + 1.0)
                 )
             # within the interval's own distances, so the map stays monotone across nodes

@@ -1,4 +1,7 @@
-"""Plain NumPy reference for :mod:`hermite._arclength_kernels`, and the table layout they share.
+"""Plain NumPy reference for the arc-length kernels, with the same signatures.
+
+It mirrors :mod:`hermite._arclength_kernels` (queries) and :mod:`hermite._arclength_build_kernels`
+(builds), on the buffer layout of :mod:`hermite._table_layout`; only the tests import it.
 
 The query functions here are written independently of the kernels (``np.searchsorted`` instead
 of the bucketed search, array expressions instead of loops) with exactly the same interface, so
@@ -8,173 +11,45 @@ kernel, one interval at a time.
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import numpy.typing as npt
-from numpy.polynomial import chebyshev, legendre
+from numpy.polynomial import chebyshev
 
+from hermite import _table_layout as layout
+from hermite._quadrature import (
+    CC_CUMULATIVE,
+    CC_NODES,
+    CHEB_FROM_VALUES,
+    GL_NODES,
+    GL_WEIGHTS,
+    INTEGRAL_FROM_VALUES,
+    INVERSE_ORDER,
+    MAX_DEPTH,
+    ROUGH_CHORDS,
+    ZERO_SPEED,
+)
 from hermite._spline_reference import locate_segments
+from hermite._table_layout import unpack
 from hermite._validation import FloatArray
 
+_DEGREE = INVERSE_ORDER - 1  # of the Chebyshev interpolants
+
 __all__ = [
-    "CC_CUMULATIVE",
-    "CC_NODES",
-    "CHEB_FROM_VALUES",
-    "GL_NODES",
-    "GL_WEIGHTS",
-    "HEADER",
-    "INTEGRAL_FROM_VALUES",
-    "INVERSE_ORDER",
-    "MAX_DEPTH",
-    "ROUGH_CHORDS",
-    "allocate",
     "bucket_starts",
     "build_certified",
     "chord_nodes",
     "distance_at",
-    "pack",
     "param_at",
     "rough_lengths",
     "sample",
     "sample_one",
-    "unpack",
 ]
-
-_DEGREE = 16
-
-
-def _chebyshev_tables() -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Chebyshev points of [-1, 1] and the linear maps that use values at them.
-
-    Returns the points (ascending) and the maps from values there to the cumulative integrals
-    at the points, to the Chebyshev coefficients, and to the Chebyshev coefficients of the
-    integral from -1.
-    """
-    nodes = -np.cos(np.pi * np.arange(_DEGREE + 1) / _DEGREE)
-    from_values = np.linalg.inv(chebyshev.chebvander(nodes, _DEGREE))
-    integral = np.empty((_DEGREE + 2, _DEGREE + 1))
-    for j in range(_DEGREE + 1):
-        unit = np.zeros(_DEGREE + 1)
-        unit[j] = 1.0
-        integral[:, j] = chebyshev.chebint(unit, lbnd=-1.0)
-    integral_from_values = integral @ from_values
-    cumulative = chebyshev.chebvander(nodes, _DEGREE + 1) @ integral_from_values
-    return (
-        nodes,
-        np.ascontiguousarray(cumulative),
-        np.ascontiguousarray(from_values),
-        np.ascontiguousarray(integral_from_values),
-    )
-
-
-# CC_CUMULATIVE[k] integrates the degree-16 interpolant from -1 to node k (its last row is the
-# Clenshaw-Curtis rule); CHEB_FROM_VALUES gives the interpolant's Chebyshev coefficients and
-# INTEGRAL_FROM_VALUES those of its integral from -1.
-CC_NODES, CC_CUMULATIVE, CHEB_FROM_VALUES, INTEGRAL_FROM_VALUES = _chebyshev_tables()
-GL_NODES, GL_WEIGHTS = legendre.leggauss(10)
-INVERSE_ORDER = _DEGREE + 1  # Chebyshev coefficients of a certified interval's inverse
-ROUGH_CHORDS = 16  # chords per segment for the rough length behind its error budget
-MAX_DEPTH = 52  # intervals down to 2**-52 of a segment: below that t has no more digits
-# A derivative is zero to rounding where every component is within this multiple of
-# |c0| + |c1| + |c2| + |c3| of its segment: the rounding of the power-basis coefficients
-# (c2 = 3 (P1 - P0) - 2 T0 - T1, ...) and of their Horner sums, a few eps of that each.
-ZERO_SPEED = 64.0 * float(np.finfo(np.float64).eps)
-
-# Header of the packed buffer: counts and scalars, then the offsets of the sections.
-HEADER = 16
 
 
 def bucket_starts(s_nodes: FloatArray, scale: float, out: FloatArray) -> None:
     """``out[b]``: last interval ``j`` with ``s_nodes[j] <= b / scale``, clipped to [0, m-1]."""
     edges = np.arange(out.size) / scale if scale > 0.0 else np.zeros(out.size)
     out[:] = np.clip(np.searchsorted(s_nodes, edges, side="right") - 1, 0, s_nodes.size - 2)
-
-
-def pack(
-    coefficients: FloatArray,
-    u_nodes: FloatArray,
-    s_nodes: FloatArray,
-    inverse: FloatArray,
-    segment_first: FloatArray,
-    closed: bool,
-    certified: bool,
-    bucket_starts: object = bucket_starts,
-) -> FloatArray:
-    """Lay a table out in one float64 buffer, with distance buckets for the lookup.
-
-    Parameters
-    ----------
-    coefficients : ndarray, shape (n_segments, 4, dim)
-        The spline's power-basis coefficients.
-    u_nodes, s_nodes : ndarray, shape (m + 1,)
-        Parameter and distance at the interval boundaries (both non-decreasing).
-    inverse : ndarray, shape (m, order)
-        Per-interval Chebyshev coefficients of the inverse; ``order`` 0 means linear.
-    segment_first : ndarray, shape (n_segments + 1,)
-        Index of the first interval of each segment, then ``m``.
-    closed, certified : bool
-        Whether the curve is a loop; whether ``distance_at`` integrates (certified) or
-        interpolates (chord table).
-    bucket_starts : callable, optional
-        The bucket builder, :func:`bucket_starts` or its kernel twin.
-
-    Returns
-    -------
-    ndarray, shape (HEADER + ...,)
-        Header ``[n_segments, dim, m, order, n_buckets, bucket_scale, length, closed,
-        certified, offsets...]``, then coefficients, u_nodes, s_nodes, inverse, buckets and
-        segment_first. Bucket ``b`` holds the first interval that can contain distances in
-        ``[b, b + 1) / bucket_scale``.
-    """
-    n_segments, _, dim = coefficients.shape
-    m, order = inverse.shape
-    buffer, views = allocate(n_segments, dim, m, order, float(s_nodes[-1]), closed, certified)
-    for view, section in zip(
-        views, [coefficients, u_nodes, s_nodes, inverse, None, segment_first], strict=True
-    ):
-        if section is not None:
-            view[:] = section.ravel()
-    assert callable(bucket_starts)
-    bucket_starts(s_nodes, float(buffer[5]), views[4])
-    return buffer
-
-
-def allocate(
-    n_segments: int, dim: int, m: int, order: int, length: float, closed: bool, certified: bool
-) -> tuple[FloatArray, list[FloatArray]]:
-    """An unfilled table buffer with its header written, and flat views of its six sections.
-
-    The sections are those of :func:`pack`, which fills them; filling them in place spares a
-    copy of a large table. The bucket scale in the header is ``m / length``.
-    """
-    n_buckets = m
-    scale = n_buckets / length if length > 0.0 else 0.0
-    sizes = [n_segments * 4 * dim, m + 1, m + 1, m * order, n_buckets + 1, n_segments + 1]
-    offsets = HEADER + np.concatenate([[0], np.cumsum(sizes)])
-    buffer = np.empty(int(offsets[-1]))
-    buffer[:HEADER] = 0.0
-    buffer[:9] = [n_segments, dim, m, order, n_buckets, scale, length, closed, certified]
-    buffer[9:15] = offsets[:-1]
-    return buffer, [buffer[lo:hi] for lo, hi in itertools.pairwise(offsets)]
-
-
-def unpack(
-    buffer: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Views of coefficients, u_nodes, s_nodes, inverse, buckets and segment_first."""
-    n_segments, dim, m, order, n_buckets = (int(x) for x in buffer[:5])
-    offsets = buffer[9:15].astype(np.intp)
-    sizes = [n_segments * 4 * dim, m + 1, m + 1, m * order, n_buckets + 1, n_segments + 1]
-    views = [buffer[o : o + size] for o, size in zip(offsets, sizes, strict=True)]
-    return (
-        views[0].reshape(n_segments, 4, dim),
-        views[1],
-        views[2],
-        views[3].reshape(m, order),
-        views[4],
-        views[5],
-    )
 
 
 def _derivatives(
@@ -337,7 +212,7 @@ def _params(buffer: FloatArray, d: FloatArray) -> FloatArray:
 def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
     """Spline parameter at each distance; index of the first bad distance, or -1."""
     with np.errstate(invalid="ignore"):
-        wrapped = _wrap(d, float(buffer[6]), bool(buffer[7]), clamp)
+        wrapped = _wrap(d, float(buffer[layout.LENGTH]), bool(buffer[layout.CLOSED]), clamp)
     bad = _first_bad(d, wrapped)
     if bad >= 0:
         return bad
@@ -347,7 +222,7 @@ def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) ->
 
 def _by_distance(buffer: FloatArray, u: FloatArray, nu: int) -> FloatArray:
     coefficients = unpack(buffer)[0]
-    n_segments, closed = coefficients.shape[0], bool(buffer[7])
+    n_segments, closed = coefficients.shape[0], bool(buffer[layout.CLOSED])
     segment, t = locate_segments(u, n_segments, closed)
     if nu == 0:
         return _derivatives(coefficients, segment, t)[0]
@@ -382,7 +257,7 @@ def _by_distance(buffer: FloatArray, u: FloatArray, nu: int) -> FloatArray:
 def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatArray) -> int:
     """Points, unit tangents or curvature vectors at each distance; first bad index or -1."""
     with np.errstate(invalid="ignore"):
-        wrapped = _wrap(d, float(buffer[6]), bool(buffer[7]), clamp)
+        wrapped = _wrap(d, float(buffer[layout.LENGTH]), bool(buffer[layout.CLOSED]), clamp)
     bad = _first_bad(d, wrapped)
     if bad >= 0:
         return bad
@@ -401,11 +276,11 @@ def distance_at(buffer: FloatArray, u: FloatArray, out: FloatArray) -> int:
     if bad.size:
         return int(bad[0])
     coefficients, u_nodes, s_nodes, _, _, _ = unpack(buffer)
-    segment, t = locate_segments(u, coefficients.shape[0], bool(buffer[7]))
+    segment, t = locate_segments(u, coefficients.shape[0], bool(buffer[layout.CLOSED]))
     x = segment + np.clip(t, 0.0, 1.0)
     j = np.clip(np.searchsorted(u_nodes, x, side="right") - 1, 0, s_nodes.size - 2)
     start = u_nodes[j]
-    if bool(buffer[8]):
+    if bool(buffer[layout.CERTIFIED]):
         half = 0.5 * (x - start)
         nodes = (
             start[:, np.newaxis] - segment[:, np.newaxis] + half[:, np.newaxis] * (GL_NODES + 1.0)

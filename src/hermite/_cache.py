@@ -1,13 +1,14 @@
 """A small, thread-safe, bounded cache of objects derived from one immutable owner.
 
 Splines keep the arc-length tables that :func:`hermite.sample_by_distance` builds for them and
-their closest-point boxes; tables keep the frame tables that ``table.frames(...)`` builds. The
+their closest-point boxes; tables keep the frame tables that :func:`hermite.frame_table` builds.
+Owners expose it through one typed accessor, ``owner.derived(key, build)``. The
 owner never changes, so a derived object stays valid for the owner's lifetime; the cache only
 bounds how many are kept and makes sure that threads asking at once get one object.
 
 Derived objects must not refer back to their owner, or owner and cache form a reference cycle
-that only the cyclic garbage collector frees: the layers above build them on the owner's
-*twin*, an equal copy that shares the owner's read-only arrays but not its cache.
+that only the cyclic garbage collector frees: ``derived`` hands ``build`` the owner's *twin*, an
+equal copy that shares the owner's read-only arrays but not its cache.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import contextlib
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Iterator
-from typing import TypeVar
+from typing import Any, TypeVar, cast
 
 __all__ = ["MAX_DERIVED", "DerivedCache"]
 
@@ -41,7 +42,7 @@ class DerivedCache:
     __slots__ = ("_entries", "_lock", "_maxsize")
 
     def __init__(self, maxsize: int = MAX_DERIVED) -> None:
-        self._entries: OrderedDict[Hashable, object] = OrderedDict()
+        self._entries: OrderedDict[Hashable, Any] = OrderedDict()
         self._lock = threading.RLock()
         self._maxsize = maxsize
 
@@ -52,7 +53,7 @@ class DerivedCache:
         if found is not None:  # the per-frame path: one dict lookup, no lock
             with contextlib.suppress(KeyError):  # evicted just now by another thread
                 entries.move_to_end(key)
-            return found  # type: ignore[return-value]
+            return cast(T, found)
         with self._lock:  # threads asking at once wait for one build and share its result
             found = entries.get(key)
             if found is None:
@@ -62,7 +63,7 @@ class DerivedCache:
                     entries.popitem(last=False)
             else:
                 entries.move_to_end(key)
-        return found  # type: ignore[return-value]
+        return cast(T, found)
 
     def items(self) -> Iterator[tuple[Hashable, object]]:
         """A snapshot of the cached (key, object) pairs, least recently used first."""

@@ -1,4 +1,7 @@
-"""Plain NumPy reference for :mod:`hermite._frames_kernels`: the same recurrence, same interface."""
+"""NumPy reference for the frame kernels (:mod:`hermite._frames_kernels`, `_rmf_kernels`).
+
+The same recurrences with the same signatures; only the tests import it.
+"""
 
 from __future__ import annotations
 
@@ -6,51 +9,29 @@ import numpy as np
 import numpy.typing as npt
 from numpy.polynomial import chebyshev
 
-from hermite._arclength_reference import (
-    CC_NODES,
-    CHEB_FROM_VALUES,
-    INTEGRAL_FROM_VALUES,
-    ZERO_SPEED,
+from hermite._frame_math import (
+    EPS,
+    FRENET,
+    PARALLEL,
+    RMF_HELPER_LIMIT,
+    RMF_MAX_DEPTH,
+    RMF_NOISE,
+    ROTATION_MINIMIZING,
+    cross_rows,
+    double_reflection,
+    matrix_quaternions,
+    perpendicular,
+    rotate_about,
 )
+from hermite._quadrature import CC_NODES, CHEB_FROM_VALUES, INTEGRAL_FROM_VALUES, ZERO_SPEED
 from hermite._validation import FloatArray
 
 __all__ = [
-    "FRENET",
-    "PARALLEL",
-    "ROTATION_MINIMIZING",
-    "UP_VECTOR",
     "build_rmf",
-    "double_reflection",
-    "matrix_quaternions",
-    "perpendicular",
     "propagate_normals",
     "query_frames",
     "query_rmf",
-    "rotate_about",
 ]
-
-
-def double_reflection(
-    x0: FloatArray, t0: FloatArray, r0: FloatArray, x1: FloatArray, t1: FloatArray
-) -> FloatArray:
-    """Carry the normal ``r0`` at ``(x0, t0)`` to the point ``x1`` with unit tangent ``t1``.
-
-    Wang, Juttler, Zheng and Liu (2008): reflect in the plane bisecting ``x0 x1``, then in the
-    plane that takes the reflected tangent onto ``t1``. All arguments have shape ``(..., 3)``;
-    a zero-length step or an exact tangent match skips the corresponding reflection.
-    """
-    v1 = x1 - x0
-    c1 = np.sum(v1 * v1, axis=-1, keepdims=True)
-    safe1 = np.where(c1 > 0.0, c1, 1.0)
-    factor = np.where(c1 > 0.0, 2.0 / safe1, 0.0)
-    r_left = r0 - factor * np.sum(v1 * r0, axis=-1, keepdims=True) * v1
-    t_left = t0 - factor * np.sum(v1 * t0, axis=-1, keepdims=True) * v1
-    v2 = t1 - t_left
-    c2 = np.sum(v2 * v2, axis=-1, keepdims=True)
-    safe2 = np.where(c2 > 0.0, c2, 1.0)
-    factor2 = np.where(c2 > 0.0, 2.0 / safe2, 0.0)
-    result: FloatArray = r_left - factor2 * np.sum(v2 * r_left, axis=-1, keepdims=True) * v2
-    return result
 
 
 def _orthonormal(r: FloatArray, t: FloatArray) -> FloatArray:
@@ -89,80 +70,6 @@ def propagate_normals(
                 positions[k - 1], tangents[k - 1], out[k - 1], positions[k], tangents[k]
             )
         out[k] = _orthonormal(normal, tangents[k])
-
-
-EPS = float(np.finfo(np.float64).eps)
-# Rotation-minimizing pieces: the helper h keeps |h . T| at or below RMF_HELPER_LIMIT on its
-# piece; pieces halve at most RMF_MAX_DEPTH times per segment; a piece whose Chebyshev tail is
-# within RMF_NOISE eps of its largest rate is at the rounding floor (halving will not help).
-RMF_HELPER_LIMIT = 0.9
-RMF_MAX_DEPTH = 30
-RMF_NOISE = 32.0
-
-# Frame modes as the query kernels number them.
-ROTATION_MINIMIZING, FRENET, UP_VECTOR = 0, 1, 2
-PARALLEL = 1e-9  # |T x up| below this counts as parallel
-
-
-def perpendicular(vector: FloatArray, tangent: FloatArray) -> FloatArray:
-    """``vector`` made perpendicular to unit ``tangent`` and unit, rows of shape (..., 3)."""
-    rest = vector - np.sum(vector * tangent, axis=-1, keepdims=True) * tangent
-    # twice: when vector is nearly along the tangent, one pass leaves an error of
-    # eps / |rest| along it; the second removes that
-    rest = rest - np.sum(rest * tangent, axis=-1, keepdims=True) * tangent
-    norm = np.sqrt(np.sum(rest * rest, axis=-1, keepdims=True))
-    result: FloatArray = rest / np.where(norm > 0.0, norm, 1.0)
-    return result
-
-
-def _cross_rows(a: FloatArray, b: FloatArray) -> FloatArray:
-    return np.stack(
-        [
-            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
-        ],
-        axis=-1,
-    )
-
-
-def rotate_about(normal: FloatArray, tangent: FloatArray, angle: FloatArray) -> FloatArray:
-    """Rotate ``normal`` (perpendicular to unit ``tangent``) by ``angle`` about the tangent."""
-    turn = angle[:, np.newaxis]
-    result: FloatArray = np.cos(turn) * normal + np.sin(turn) * _cross_rows(tangent, normal)
-    return result
-
-
-def matrix_quaternions(m: FloatArray) -> FloatArray:
-    """Unit scalar-first quaternions of rotation matrices (m, 3, 3), ``w >= 0`` (Shepperd)."""
-    trace = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
-    squares = np.stack(
-        [
-            1.0 + trace,
-            1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2],
-            1.0 - m[:, 0, 0] + m[:, 1, 1] - m[:, 2, 2],
-            1.0 - m[:, 0, 0] - m[:, 1, 1] + m[:, 2, 2],
-        ],
-        axis=-1,
-    )
-    pick = np.argmax(squares, axis=-1)
-    a, b, c = m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]
-    d, e, f = m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1]
-    rows = np.stack(
-        [
-            np.stack([squares[:, 0], a, b, c], -1),
-            np.stack([a, squares[:, 1], d, e], -1),
-            np.stack([b, d, squares[:, 2], f], -1),
-            np.stack([c, e, f, squares[:, 3]], -1),
-        ],
-        axis=1,
-    )
-    chosen = rows[np.arange(m.shape[0]), pick]
-    chosen = chosen / np.sqrt(np.sum(chosen * chosen, axis=-1, keepdims=True))
-    # canonical sign: w > 0, or on a tie the first nonzero of x, y, z positive
-    first = np.take_along_axis(chosen, np.argmax(chosen != 0.0, axis=-1)[:, np.newaxis], -1)
-    result: FloatArray = np.where(first < 0.0, -chosen, chosen) + 0.0
-    return result
 
 
 def query_frames(
@@ -208,11 +115,11 @@ def query_frames(
         else:
             upward = np.broadcast_to(up, tangents.shape)
             candidates = perpendicular(upward, tangents)
-            across = _cross_rows(tangents, upward)
+            across = cross_rows(tangents, upward)
             valid = np.sqrt(np.sum(across * across, axis=-1)) > PARALLEL
         normals = np.where((valid & exact[left])[:, np.newaxis], candidates, normals)
     normals = rotate_about(normals, tangents, angles)
-    binormals = _cross_rows(tangents, normals)
+    binormals = cross_rows(tangents, normals)
     frames[:] = np.stack([tangents, normals, binormals], axis=1)
     quaternions[:] = matrix_quaternions(np.swapaxes(frames, 1, 2) @ body.T)
 
@@ -246,10 +153,10 @@ def query_rmf(
     )
     h = helpers[piece]
     r = perpendicular(h, tangents)
-    s = _cross_rows(tangents, r)
+    s = cross_rows(tangents, r)
     normals = np.cos(phi)[:, np.newaxis] * r + np.sin(phi)[:, np.newaxis] * s
     normals = rotate_about(normals, tangents, angles)
-    frames[:] = np.stack([tangents, normals, _cross_rows(tangents, normals)], axis=1)
+    frames[:] = np.stack([tangents, normals, cross_rows(tangents, normals)], axis=1)
     quaternions[:] = matrix_quaternions(np.swapaxes(frames, 1, 2) @ body.T)
 
 

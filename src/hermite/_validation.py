@@ -23,6 +23,8 @@ __all__ = [
     "check_choice",
     "check_derivative_order",
     "check_flag",
+    "check_samples",
+    "check_tolerance",
     "check_unit_interval",
     "read_only",
     "scaled_norm",
@@ -190,3 +192,22 @@ def read_only(array: ArrayT) -> ArrayT:
     """Return ``array`` with its write flag cleared (it must own or solely view its data)."""
     array.flags.writeable = False
     return array
+
+
+def check_samples(samples: object) -> int:
+    """A whole ``samples_per_segment`` in [1, 1000000]."""
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer):
+        raise TypeError(f"`samples_per_segment` must be an integer, got {samples!r}")
+    if not 1 <= samples <= 1_000_000:
+        raise ValueError(f"`samples_per_segment` must be in [1, 1000000], got {samples!r}")
+    return int(samples)
+
+
+def check_tolerance(tolerance: object, low: float, high: float) -> float:
+    """A real ``tolerance`` within ``[low, high]``."""
+    if isinstance(tolerance, bool) or not isinstance(tolerance, int | float | np.floating):
+        raise TypeError(f"`tolerance` must be a real number, got {tolerance!r}")
+    value = float(tolerance)
+    if not low <= value <= high:  # also rejects NaN
+        raise ValueError(f"`tolerance` must lie in [{low}, {high}], got {value!r}")
+    return value

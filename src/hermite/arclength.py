@@ -28,24 +28,27 @@ raise ``ValueError`` (``out_of_range="error"``). NaN and infinite distances alwa
 from __future__ import annotations
 
 import functools
-import inspect
-import itertools
 import math
-from typing import Any, Literal
+from collections.abc import Callable, Hashable
+from typing import Literal, TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
+from hermite import _arclength_build as _build
 from hermite import _arclength_kernels as _kernels
+from hermite import _table_layout as layout
 from hermite import _threads
-from hermite._arclength_reference import allocate, unpack
 from hermite._cache import DerivedCache
+from hermite._deprecation import keyword_only_options
 from hermite._validation import (
     FloatArray,
     as_float_array,
     as_real,
     check_choice,
     check_derivative_order,
+    check_samples,
+    check_tolerance,
     read_only,
 )
 from hermite.closest import closest_parameter
@@ -57,6 +60,7 @@ DEFAULT_TOLERANCE = 1e-10
 MIN_TOLERANCE = 1e-14  # below this, float64 rounding of the cumulative sums dominates
 OutOfRange = Literal["clamp", "error"]
 _OUT_OF_RANGE = ("clamp", "error")
+T = TypeVar("T")
 
 
 class ArcLengthTable:
@@ -120,9 +124,11 @@ class ArcLengthTable:
         "_tolerance",
     )
 
+    @keyword_only_options("samples_per_segment", "tolerance", "out_of_range")
     def __init__(
         self,
         spline: HermiteSpline,
+        *,
         samples_per_segment: int | None = None,
         tolerance: float | None = None,
         out_of_range: OutOfRange = "clamp",
@@ -141,32 +147,19 @@ class ArcLengthTable:
                 f"not both: got {samples_per_segment!r} and {tolerance!r}"
             )
         coefficients = spline.coefficients
-        _check_rates(coefficients)
-        self._max_error: float | None = None
+        _build.check_rates(coefficients)
         if samples_per_segment is not None:
-            self._samples: int | None = _check_samples(samples_per_segment)
+            self._samples: int | None = check_samples(samples_per_segment)
             self._tolerance: float | None = None
         else:
             self._samples = None
-            self._tolerance = _check_tolerance(
-                DEFAULT_TOLERANCE if tolerance is None else tolerance
+            self._tolerance = check_tolerance(
+                DEFAULT_TOLERANCE if tolerance is None else tolerance, MIN_TOLERANCE, 0.1
             )
-        u_nodes, s_nodes, inverse, stats = self._build_segments(coefficients)
+        u_nodes, s_nodes, inverse, stats = _build.build_segments(
+            coefficients, self._samples, self._tolerance
+        )
         self._store(spline, [u_nodes], [s_nodes], [inverse], stats)
-
-    def _build_segments(
-        self, coefficients: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None]:
-        """Intervals of these segments, from u = 0 and s = 0: nodes, inverse rows and stats.
-
-        Each segment's intervals depend on that segment alone (for a certified table, its
-        error budget is relative to its own rough length), so pieces built apart join up.
-        """
-        if self._samples is not None:
-            u_nodes, s_nodes = _kernels.chord_nodes(coefficients, self._samples)
-            return u_nodes, s_nodes, np.zeros((u_nodes.size - 1, 0)), None
-        assert self._tolerance is not None
-        return _build_certified(coefficients, self._tolerance)
 
     def _store(
         self,
@@ -176,79 +169,86 @@ class ArcLengthTable:
         inverse_parts: list[FloatArray],
         stats: FloatArray | None,
     ) -> None:
-        """Check the intervals of ``spline``'s whole curve and pack them into the buffer.
-
-        The nodes and inverse rows come in consecutive parts (one each for a new table, the
-        pieces around an edit for an edited one), written straight into the buffer: a large
-        table is never copied twice.
-        """
-        coefficients = spline.coefficients
-        n_segments, _, dim = coefficients.shape
+        """Pack the intervals of ``spline``'s whole curve, given in parts, into the buffer."""
+        self._max_error: float | None = None
+        self._segment_stats: FloatArray | None = None
         if stats is not None:
-            self._segment_stats: FloatArray | None = read_only(stats)
-            self._max_error = _max_error(stats)
-        else:
-            self._segment_stats = None
+            self._segment_stats = read_only(stats)
+            self._max_error = _build.max_error(stats)
         length = next(float(part[-1]) for part in reversed(s_parts) if part.size)
         if not (math.isfinite(length) and math.isfinite(self._max_error or 0.0)):
             raise ValueError(
                 "`spline` is too large for float64 arc lengths (squared speeds overflow; "
-                f"largest coefficient {np.abs(coefficients).max():.3g}): scale the curve down"
+                f"largest coefficient {np.abs(spline.coefficients).max():.3g}): scale the curve "
+                "down"
             )
-        m = sum(part.shape[0] for part in inverse_parts)
-        order = inverse_parts[0].shape[1]
-        buffer, views = allocate(
-            n_segments, dim, m, order, length, spline.closed, self._tolerance is not None
-        )
-        views[0][:] = coefficients.reshape(-1)
-        u_nodes, s_nodes = views[1], views[2]
-        np.concatenate(u_parts, out=u_nodes)
-        np.concatenate(s_parts, out=s_nodes)
-        np.concatenate(inverse_parts, out=views[3].reshape(m, order))
-        _kernels.bucket_starts(s_nodes, float(buffer[5]), views[4])
-        views[5][:] = np.searchsorted(u_nodes[:-1], np.arange(n_segments + 1.0))
+        buffer, views = _build.pack(
+            spline.coefficients, u_parts, s_parts, inverse_parts, spline.closed,
+            self._tolerance is not None,
+        )  # fmt: skip
         self._buffer = read_only(buffer)
         # plain Python copies of header values, for the scalar fast path
-        self._length = length
+        self._length = float(buffer[layout.LENGTH])
         self._closed = spline.closed
         self._dim = spline.dim
-        starts = s_nodes[views[5].astype(np.intp)]
+        starts = views.s_nodes[views.segment_first.astype(np.intp)]
         self._segment_lengths = read_only(np.diff(starts))
 
-    def _with_segments(self, spline: HermiteSpline, first: int, stop: int) -> ArcLengthTable:
+    def with_segments(self, spline: HermiteSpline, first: int, stop: int) -> ArcLengthTable:
         """The table of ``spline``, which differs from this table's in segments ``[first, stop)``.
 
-        ``spline`` has this one's segments before ``first`` and, shifted, after ``stop``; only
-        the segments in between are measured, the rest of the table is reused. The result
-        equals a table built from scratch, up to rounding in the distances after the edit
-        (they are shifted instead of summed again).
+        ``spline`` must have this one's segments before ``first`` and, shifted by the change
+        in the number of segments, after ``stop`` (as :meth:`HermiteSpline.with_segments`
+        makes it); only the segments in between are measured, the rest of the table is
+        reused. The result equals a table built from scratch, up to rounding in the distances
+        after the edit (they are shifted instead of summed again). This is how
+        :class:`hermite.EditablePath` re-measures an edit.
+
+        Parameters
+        ----------
+        spline : HermiteSpline
+            The edited curve, open or closed as this table's.
+        first, stop : int
+            The replaced segments of this table's spline, ``0 <= first <= stop <= n_segments``.
+
+        Returns
+        -------
+        ArcLengthTable
+            A new table with this one's options.
         """
+        n_old = self._spline.n_segments
+        if not isinstance(spline, HermiteSpline) or spline.closed != self._closed:
+            raise TypeError("`spline` must be a HermiteSpline, open or closed as the table's")
+        if not (isinstance(first, int) and isinstance(stop, int) and 0 <= first <= stop <= n_old):
+            raise ValueError(
+                f"`first` and `stop` must satisfy 0 <= first <= stop <= {n_old}, "
+                f"got {first!r} and {stop!r}"
+            )
+        if spline.dim != self._dim or stop + spline.n_segments - n_old < first:
+            raise ValueError("`spline` does not fit the replaced segments of this table")
         table = object.__new__(ArcLengthTable)
         table._spline = spline
         table._memo = DerivedCache()
         table._clamp = self._clamp
         table._samples = self._samples
         table._tolerance = self._tolerance
-        table._max_error = None
-        _, u_old, s_old, inverse_old, _, first_old = unpack(self._buffer)
-        shift = spline.n_segments - self._spline.n_segments
-        new_stop = stop + shift
-        fresh = np.ascontiguousarray(spline.coefficients[first:new_stop])
-        _check_rates(spline.coefficients if fresh.size == 0 else fresh)
-        u_new, s_new, inverse_new, stats_new = table._build_segments(fresh)
-        head, tail = int(first_old[first]), int(first_old[stop])
-        start = s_old[head]
-        end = start + s_new[-1]
-        u_parts = [u_old[: head + 1], first + u_new[1:], u_old[tail + 1 :] + shift]
-        s_parts = [s_old[: head + 1], start + s_new[1:], s_old[tail + 1 :] + (end - s_old[tail])]
-        inverse_parts = [inverse_old[:head], inverse_new, inverse_old[tail:]]
-        stats = None
-        if self._segment_stats is not None:
-            assert stats_new is not None
-            old = self._segment_stats
-            stats = np.concatenate([old[:first], stats_new, old[stop:]])
-        table._store(spline, u_parts, s_parts, inverse_parts, stats)
+        parts = _build.splice(
+            layout.unpack(self._buffer), self._segment_stats, spline.coefficients, first, stop,
+            self._samples, self._tolerance,
+        )  # fmt: skip
+        table._store(spline, *parts)
         return table
+
+    def derived(self, key: Hashable, build: Callable[[ArcLengthTable], T]) -> T:
+        """A value derived from this table, built once per ``key`` and kept with the table.
+
+        The accessor the layers above use for what they compute from a table (frame tables,
+        keyed by their options). ``build`` receives an equal twin of this table that shares its
+        buffer but not its cache, so the value kept does not refer back to this table. At most
+        :data:`hermite._cache.MAX_DERIVED` (8) values are kept, the least recently used
+        dropped first; threads asking at once share one build.
+        """
+        return self._memo.get(key, lambda: build(self._twin()))
 
     # -- properties ----------------------------------------------------------------------------
 
@@ -270,7 +270,12 @@ class ArcLengthTable:
     @property
     def n_intervals(self) -> int:
         """Number of intervals in the table."""
-        return int(self._buffer[2])
+        return int(self._buffer[layout.N_INTERVALS])
+
+    @property
+    def interval_distances(self) -> FloatArray:
+        """Read-only distances at the boundaries of the intervals, shape ``(n_intervals + 1,)``."""
+        return layout.unpack(self._buffer).s_nodes
 
     @property
     def samples_per_segment(self) -> int | None:
@@ -302,7 +307,8 @@ class ArcLengthTable:
 
     def _chord_error_bound(self) -> float:
         reference = ArcLengthTable(self._spline, tolerance=1e-13)
-        _, u_nodes, s_nodes, _, _, _ = unpack(self._buffer)
+        views = layout.unpack(self._buffer)
+        u_nodes, s_nodes = views.u_nodes, views.s_nodes
         exact = reference.distance_at(u_nodes)
         if self._spline.closed:  # distance_at wraps the loop's end back to 0
             exact[-1] = reference.length
@@ -633,33 +639,6 @@ class ArcLengthTable:
             distances = np.minimum(np.arange(max(count, 1)) * step, length)
         return self.sample_by_distance(distances, nu=nu, out_of_range="clamp")
 
-    def frames(self, **options: Any) -> Any:
-        """The :class:`hermite.frames.FrameTable` of this table with ``options``, built once.
-
-        This and the two methods after it are conveniences for layer 4; they import
-        :mod:`hermite.frames` when first called (it imports this module, not the reverse).
-        Options with array values (``roll``) are not cached; the table keeps at most
-        :data:`hermite._cache.MAX_DERIVED` (8) frame tables, the least recently used dropped
-        first, and threads asking at once share one build. A cached frame table's ``table``
-        is an equal twin of this one (``frames().table == table``) that shares its buffer, so
-        the cache forms no reference cycle.
-        """
-        from hermite.frames import FrameTable
-
-        try:  # defaults filled in, so frames() and frames(up=(0, 0, 1)) share one table
-            bound = _frame_table_signature().bind(self, **options)
-            bound.apply_defaults()
-            key: tuple[object, ...] | None = (
-                "FrameTable",
-                *sorted((k, _hashable(v)) for k, v in bound.arguments.items() if k != "table"),
-            )
-            hash(key)
-        except TypeError:  # an unknown option (FrameTable names it) or an unhashable value
-            key = None
-        if key is None:
-            return FrameTable(self, **options)
-        return self._memo.get(key, lambda: FrameTable(self._twin(), **options))
-
     def _twin(self) -> ArcLengthTable:
         """An equal table sharing this one's spline and buffer, with a cache of its own."""
         twin = object.__new__(ArcLengthTable)
@@ -669,49 +648,14 @@ class ArcLengthTable:
         twin._memo = DerivedCache()
         return twin
 
-    def orientation_by_distance(self, d: npt.ArrayLike, **options: Any) -> FloatArray:
-        """Scalar-first quaternions ``(..., 4)`` of the path's frames at distances ``d``.
-
-        Parameters
-        ----------
-        d : array_like, shape (...)
-            Distances along the curve.
-        **options
-            Passed to :class:`hermite.frames.FrameTable` (``mode``, default
-            ``"rotation_minimizing"``; ``up``, ``forward_axis``, ``up_axis``, ``roll``, ...).
-
-        Returns
-        -------
-        ndarray, shape (..., 4)
-            Unit quaternions ``(w, x, y, z)`` taking the body's axes onto the frames.
-
-        Examples
-        --------
-        >>> from hermite import catmull_rom
-        >>> line = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [0.0, 5.0, 0.0]]))
-        >>> line.orientation_by_distance(2.0).round(12)  # +X forward turned onto +Y
-        array([0.70710678, 0.        , 0.        , 0.70710678])
-        """
-        result: FloatArray = self.frames(**options).orientation_by_distance(d)
-        return result
-
-    def transform_by_distance(
-        self, d: npt.ArrayLike, **options: Any
-    ) -> tuple[FloatArray, FloatArray]:
-        """Positions ``(..., 3)`` and scalar-first quaternions ``(..., 4)`` at distances ``d``.
-
-        The per-frame transform of an object moving along the path; ``options`` as for
-        :meth:`orientation_by_distance`.
-        """
-        result: tuple[FloatArray, FloatArray] = self.frames(**options).transform_by_distance(d)
-        return result
-
-    def __reduce__(
-        self,
-    ) -> tuple[type[ArcLengthTable], tuple[HermiteSpline, int | None, float | None, str]]:
+    def __reduce__(self) -> tuple[object, tuple[HermiteSpline]]:
         # rebuilt from its options: the build is deterministic, so the copy is equal
-        out_of_range = "clamp" if self._clamp else "error"
-        return (ArcLengthTable, (self._spline, self._samples, self._tolerance, out_of_range))
+        options = {
+            "samples_per_segment": self._samples,
+            "tolerance": self._tolerance,
+            "out_of_range": "clamp" if self._clamp else "error",
+        }
+        return (functools.partial(ArcLengthTable, **options), (self._spline,))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ArcLengthTable):
@@ -739,103 +683,7 @@ class ArcLengthTable:
 
 
 _MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more than this
-_CHUNK_SEGMENTS = 4096  # below this a certified build is too quick to be worth threads
-_CHUNK_QUERIES = 65536  # and below this a batch of queries
-
-
-def _check_rates(coefficients: FloatArray) -> None:
-    """Refuse derivative coefficients whose squares would overflow or underflow float64."""
-    rate = float(np.abs(coefficients[:, 1:]).max())
-    if rate != 0.0 and not 1e-150 <= rate <= 1e150:
-        raise ValueError(
-            "`spline` is out of range for float64 arc lengths: its derivative "
-            f"coefficients reach {rate:.3g}, outside [1e-150, 1e150]; rescale the curve"
-        )
-
-
-def _max_error(stats: FloatArray) -> float:
-    """A certified table's ``max_error`` from its per-segment build stats.
-
-    Twice the worst inversion error seen at the check points (the peaks between them can be
-    higher), plus the summed quadrature error estimates.
-    """
-    return float(2.0 * stats[:, 0].max(initial=0.0) + stats[:, 1].sum())
-
-
-def _build_certified(
-    coefficients: FloatArray, tolerance: float
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Run the certified build kernel on chunks of segments in threads (:mod:`hermite._threads`).
-
-    The kernel releases the GIL, so the chunks run in parallel; the pieces are then joined.
-    """
-    n_segments = coefficients.shape[0]
-    workers = min(_threads.workers(), n_segments // _CHUNK_SEGMENTS)
-    if workers <= 1:
-        return _kernels.build_certified(coefficients, tolerance)
-    bounds = np.linspace(0, n_segments, workers + 1).astype(int)
-    pieces = list(
-        _threads.pool().map(
-            lambda lo_hi: _kernels.build_certified(coefficients[lo_hi[0] : lo_hi[1]], tolerance),
-            itertools.pairwise(bounds),
-        )
-    )
-    u_parts, s_parts = [np.zeros(1)], [np.zeros(1)]
-    for start, (u_nodes, s_nodes, _, _) in zip(bounds[:-1], pieces, strict=True):
-        u_parts.append(u_nodes[1:] + start)
-        s_parts.append(s_nodes[1:] + s_parts[-1][-1])
-    return (
-        np.concatenate(u_parts),
-        np.concatenate(s_parts),
-        np.concatenate([piece[2] for piece in pieces]),
-        np.concatenate([piece[3] for piece in pieces]),
-    )
-
-
-@functools.cache
-def _frame_table_signature() -> inspect.Signature:
-    from hermite.frames import FrameTable
-
-    return inspect.signature(FrameTable)
-
-
-def _hashable(value: object) -> object:
-    """Tuples for small array-likes (axes, up vectors), so frame options can key a cache."""
-    if isinstance(value, list | tuple | np.ndarray):
-        try:
-            array = np.asarray(value)
-        except (TypeError, ValueError):  # ragged: left unhashable, so not cached
-            return [value]
-        if array.dtype.kind in "biuf" and array.ndim == 1:
-            return tuple(float(x) for x in array)
-    return value
-
-
-def _check_samples(samples: object) -> int:
-    if isinstance(samples, bool) or not isinstance(samples, int | np.integer):
-        raise TypeError(f"`samples_per_segment` must be an integer, got {samples!r}")
-    if not 1 <= samples <= 1_000_000:
-        raise ValueError(f"`samples_per_segment` must be in [1, 1000000], got {samples!r}")
-    return int(samples)
-
-
-def _check_tolerance(tolerance: object) -> float:
-    if isinstance(tolerance, bool) or not isinstance(tolerance, int | float | np.floating):
-        raise TypeError(f"`tolerance` must be a real number, got {tolerance!r}")
-    value = float(tolerance)
-    if not MIN_TOLERANCE <= value <= 0.1:  # also rejects NaN
-        raise ValueError(f"`tolerance` must lie in [{MIN_TOLERANCE}, 0.1], got {value!r}")
-    return value
-
-
-def _cached_tables(spline: HermiteSpline) -> dict[tuple[object, ...], ArcLengthTable]:
-    """The tables :func:`sample_by_distance` keeps for ``spline``, by their options."""
-    return {
-        key[1:]: table
-        for key, table in spline._memo.items()
-        if isinstance(key, tuple) and key[0] == "ArcLengthTable"
-        if isinstance(table, ArcLengthTable)
-    }
+_CHUNK_QUERIES = 65536  # below this a batch of queries is too quick to be worth threads
 
 
 def sample_by_distance(
@@ -879,14 +727,16 @@ def sample_by_distance(
     if not isinstance(spline, HermiteSpline):
         raise TypeError(f"`spline` must be a HermiteSpline, got {type(spline).__name__}")
     # validated first, so the cache key is made of plain, hashable values
-    key = (
-        "ArcLengthTable",
-        None if samples_per_segment is None else _check_samples(samples_per_segment),
-        None if tolerance is None else _check_tolerance(tolerance),
-        check_choice(out_of_range, "out_of_range", _OUT_OF_RANGE),
+    samples = None if samples_per_segment is None else check_samples(samples_per_segment)
+    tol = None if tolerance is None else check_tolerance(tolerance, MIN_TOLERANCE, 0.1)
+    policy: OutOfRange = (
+        "clamp" if check_choice(out_of_range, "out_of_range", _OUT_OF_RANGE) == "clamp" else "error"
     )
-    table = spline._memo.get(  # on the spline's twin: no cycle through the memo
+    key = ("ArcLengthTable", samples, tol, policy)
+    table = spline.derived(
         key,
-        lambda: ArcLengthTable(spline._twin(), key[1], key[2], key[3]),  # type: ignore[arg-type]
+        lambda twin: ArcLengthTable(
+            twin, samples_per_segment=samples, tolerance=tol, out_of_range=policy
+        ),
     )
     return table.sample_by_distance(d, nu=nu)

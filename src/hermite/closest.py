@@ -47,8 +47,7 @@ def bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
     array([[0.    , 0.    ],
            [3.    , 2.3065]])
     """
-    boxes = spline._memo.get(("bounding_boxes",), lambda: _bounding_boxes(spline))
-    return boxes
+    return spline.derived(("bounding_boxes",), _bounding_boxes)
 
 
 def _bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:

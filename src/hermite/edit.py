@@ -86,7 +86,9 @@ class EditablePath:
         self._table_options = {"samples_per_segment": samples_per_segment, "tolerance": tolerance}
         self._points = spline.points
         self._spline = spline
-        self._table = ArcLengthTable(spline, samples_per_segment, tolerance)
+        self._table = ArcLengthTable(
+            spline, samples_per_segment=samples_per_segment, tolerance=tolerance
+        )
         self._changed = range(spline.n_segments)
 
     @property
@@ -185,8 +187,8 @@ class EditablePath:
         old_stop = stop - change
         path._changed = range(first, stop)
         try:
-            path._spline = self._spline._with_segments(path._points, first, old_stop, tangents)
-            path._table = self._table._with_segments(path._spline, first, old_stop)
+            path._spline = self._spline.with_segments(path._points, first, old_stop, tangents)
+            path._table = self._table.with_segments(path._spline, first, old_stop)
         except ValueError as error:
             raise ValueError(f"`{culprit}` makes a curve hermite cannot measure: {error}") from None
         return path

@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from hermite._validation import FloatArray, as_float_array, as_real, check_choice
 from hermite.arclength import ArcLengthTable
-from hermite.frames import FrameTable
+from hermite.frames import FrameTable, frame_table
 from hermite.quaternion import multiply
 
 __all__ = ["EASINGS", "MODES", "DistanceProfile", "Follower", "Pose"]
@@ -187,8 +187,8 @@ class Follower:
         Move by time instead: the distance at ``profile.start + elapsed`` (the modes repeat or
         reverse the profile's time).
     frames : FrameTable, optional
-        Orientation frames of ``table`` for a 3D path; ``table.frames()`` by default, built
-        when an orientation is first asked for.
+        Orientation frames of ``table`` for a 3D path; ``hermite.frame_table(table)`` by default,
+        built when an orientation is first asked for.
     window : float, optional
         How far along the path :meth:`follow` searches from the current distance, either way;
         a tenth of the length by default.
@@ -247,7 +247,7 @@ class Follower:
         self.time = 0.0
         self.finished = False
         self._heading = 1.0  # +1 facing along the path, -1 facing back
-        self._frames = self._check_frames(frames)  # None: table.frames() on first pose
+        self._frames = self._check_frames(frames)  # None: frame_table(table) on first pose
         self._window = None if window is None else as_real(window, "window")
         if self._window is not None and not self._window > 0.0:
             raise ValueError(f"`window` must be positive, got {self._window!r}")
@@ -257,7 +257,7 @@ class Follower:
             return None
         if self._table.spline.dim != 3:
             raise ValueError("`frames` apply to 3D paths only")
-        # table.frames() is built on an equal twin of the table (see ArcLengthTable.frames)
+        # frame_table(table) is built on an equal twin of the table (see frame_table)
         if not isinstance(frames, FrameTable) or (
             frames.table is not self._table and frames.table != self._table
         ):
@@ -266,12 +266,12 @@ class Follower:
 
     @property
     def frames(self) -> FrameTable | None:
-        """The orientation frames of a 3D path (``table.frames()`` unless given); else None.
+        """The orientation frames of a 3D path (``frame_table(table)`` unless given); else None.
 
         Built on first use: a follower asked only for positions builds none.
         """
         if self._frames is None and self._table.spline.dim == 3:
-            self._frames = self._table.frames()
+            self._frames = frame_table(self._table)
         return self._frames
 
     # -- state -----------------------------------------------------------------------------

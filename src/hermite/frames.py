@@ -48,22 +48,6 @@ accumulated error at every distance, also after a closed curve's holonomy is spr
 exceeds ``tolerance`` only where rounding dominates (curves far from the origin for their size)
 or at a cusp. ``max_turn`` does not apply: there are no nodes.
 
-Frenet and up-vector frames, where their rule fails, carry the normal from node to node by the
-double reflection method (Wang, Juttler, Zheng and Liu 2008, fourth order), at nodes evenly
-spaced in distance within each interval of the arc-length table; a query takes one more step
-from the node before it. The nodes are as many as the error estimate asks for. Pilot nodes
-(the tangent turning by at most 0.02 rad from one to the next, at least four per interval)
-carry one normal through every pilot node and one through every other; per coarse step the
-angle between the two grows by fifteen times the two fine steps' error (the local error is ~
-c h**5). With ``n`` steps instead of the pilot's ``m``, an interval whose fine steps err by
-``e`` in all (signs ignored) errs by ``e (m / n)**4``; the step counts (never below the
-pilot's) are the fewest that keep the sum of those within ``tolerance``, less an allowance for
-rounding (measured on the pilot: a third normal carried through its nodes moved by an ulp).
-``max_error`` is the sum plus the allowance. It exceeds ``tolerance`` only where rounding
-dominates (an ulp of a coordinate tilts a short chord) or at a cusp, where the tangent reverses
-and refinement stops at 64 times the pilot's steps. ``max_turn`` can also cap the tangent's
-turn per step. The two modes share their nodes.
-
 Closed curves: a rotation-minimizing (or carried) frame does not in general return to itself
 after a lap; the mismatch angle about the tangent (the holonomy) is spread linearly in arc
 length, so the frame is continuous at the seam. ``roll`` adds a bank angle about ``T``, keyed by
@@ -75,6 +59,8 @@ Quaternions are scalar-first ``(w, x, y, z)``: the rotation that takes the body'
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
 from collections.abc import Callable
 from typing import Any, Literal
@@ -82,9 +68,10 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from hermite import _frames_kernels, _frames_reference
-from hermite._arclength_reference import unpack
-from hermite._frames_reference import double_reflection, perpendicular, rotate_about
+from hermite import _frame_math, _frames_kernels, _rmf_kernels
+from hermite._deprecation import keyword_only_options
+from hermite._frame_math import first_normal, signed_angle
+from hermite._frame_nodes import build_nodes
 from hermite._validation import (
     FloatArray,
     as_float_array,
@@ -95,34 +82,25 @@ from hermite._validation import (
 )
 from hermite.arclength import ArcLengthTable
 
-__all__ = ["FRAME_MODES", "FrameTable"]
+__all__ = [
+    "FRAME_MODES",
+    "FrameTable",
+    "frame_table",
+    "orientation_by_distance",
+    "transform_by_distance",
+]
 
 _MODE_CODES = {
-    "rotation_minimizing": _frames_reference.ROTATION_MINIMIZING,
-    "frenet": _frames_reference.FRENET,
-    "up_vector": _frames_reference.UP_VECTOR,
+    "rotation_minimizing": _frame_math.ROTATION_MINIMIZING,
+    "frenet": _frame_math.FRENET,
+    "up_vector": _frame_math.UP_VECTOR,
 }
 
 FrameMode = Literal["rotation_minimizing", "frenet", "up_vector"]
 FRAME_MODES = ("rotation_minimizing", "frenet", "up_vector")
-_PARALLEL = _frames_reference.PARALLEL  # |T x up| below this counts as parallel
+_PARALLEL = _frame_math.PARALLEL  # |T x up| below this counts as parallel
 _DEFAULT_TOLERANCE = 1e-10  # radians: the default bound on the transported normal's angle error
 _TOLERANCE_RANGE = (1e-12, 1e-2)
-# The pilot nodes, from which the error estimate sets the final spacing: the tangent turns by at
-# most _PILOT_TURN per pilot step, and every arc-length interval gets at least _PILOT_STEPS
-# (even: the coarse transport takes every other pilot node).
-_PILOT_TURN = 0.02
-_PILOT_STEPS = 4
-_EPS = float(np.finfo(np.float64).eps)
-# no interval gets more than this many times its pilot steps (cusps, where the tangent reverses
-# and no step is small enough, would otherwise ask for millions); max_error then says so
-_MAX_REFINE = 64
-# and none gets more than a node per _DENSEST_TURN of tangent turn (with at least
-# _DENSEST_STEPS): about three times the density of the fixed 0.005-rad spacing it replaced.
-# On short paths the tolerance is met well below it; on long ones (thousands of segments share
-# one angle budget) it bounds memory, and max_error reports the larger error honestly.
-_DENSEST_TURN = 0.0015
-_DENSEST_STEPS = 48
 
 
 def _unit(vector: npt.ArrayLike, name: str) -> FloatArray:
@@ -132,12 +110,6 @@ def _unit(vector: npt.ArrayLike, name: str) -> FloatArray:
     if not np.any(array):
         raise ValueError(f"`{name}` must be nonzero, got {array.tolist()}")
     return unit_rows(array, name)
-
-
-def _any_perpendicular(tangent: FloatArray) -> FloatArray:
-    """A unit vector perpendicular to the unit 3-vector ``tangent``."""
-    helper = np.eye(3)[int(np.argmin(np.abs(tangent)))]
-    return perpendicular(helper, tangent)
 
 
 class FrameTable:
@@ -213,9 +185,14 @@ class FrameTable:
         "_up",
     )
 
+    @keyword_only_options(
+        "mode", "up", "forward_axis", "up_axis", "roll", "tolerance", "max_turn",
+        "curvature_threshold",
+    )  # fmt: skip
     def __init__(
         self,
         table: ArcLengthTable,
+        *,
         mode: FrameMode = "rotation_minimizing",
         up: npt.ArrayLike = (0.0, 0.0, 1.0),
         forward_axis: npt.ArrayLike = (1.0, 0.0, 0.0),
@@ -274,6 +251,18 @@ class FrameTable:
         else:
             self._build_nodes(bound, turn)
 
+    def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
+        nodes = build_nodes(
+            self._table, self._mode, self._up, self._curvature_threshold, tolerance, max_turn
+        )
+        self._node_distances = read_only(nodes.distances)
+        self._node_positions = read_only(nodes.positions)
+        self._node_tangents = read_only(nodes.tangents)
+        self._node_normals = read_only(nodes.normals)
+        self._twist, self._exact = read_only(nodes.twist), read_only(nodes.exact)
+        self._max_error, self._curvature_threshold = nodes.max_error, nodes.curvature_threshold
+        self._holonomy = 0.0
+
     # -- construction --------------------------------------------------------------------------
 
     def _roll_spline(
@@ -315,30 +304,6 @@ class FrameTable:
             spline = CubicSpline(distances, values, bc_type="natural")
         return lambda x: np.asarray(spline(x), dtype=np.float64)
 
-    def _candidates(
-        self, d: FloatArray, tangents: FloatArray
-    ) -> tuple[FloatArray, npt.NDArray[np.bool_]]:
-        """Mode-specific normals at distances ``d`` and where they are defined."""
-        if self._mode == "frenet":
-            curvature = self._table.sample_by_distance(d, nu=2)
-            size = np.linalg.norm(curvature, axis=-1)
-            threshold = self._curvature_threshold or 0.0
-            normals, valid = perpendicular(curvature, tangents), size > threshold
-            self._principal_normals_at_rest(d, tangents, normals, valid)
-            return normals, valid
-        if self._mode == "up_vector":
-            across = np.linalg.norm(np.cross(tangents, self._up), axis=-1)
-            return perpendicular(np.broadcast_to(self._up, tangents.shape), tangents), (
-                across > _PARALLEL
-            )
-        return np.zeros_like(tangents), np.zeros(d.shape, dtype=bool)
-
-    def _first_normal(self, tangent: FloatArray) -> FloatArray:
-        """World up made perpendicular to the first tangent (any perpendicular if parallel)."""
-        if np.linalg.norm(np.cross(tangent, self._up)) <= _PARALLEL:
-            return _any_perpendicular(tangent)
-        return perpendicular(self._up, tangent)
-
     def _build_pieces(self, tolerance: float) -> None:
         """Rotation-minimizing frames: the angle from each piece's reference frame, integrated.
 
@@ -346,10 +311,10 @@ class FrameTable:
         estimates, the piece count and the normal arriving at the end.
         """
         table = self._table
-        coefficients = unpack(table._buffer)[0]
+        coefficients = table.spline.coefficients
         first_tangent = table.sample_by_distance(0.0, nu=1)
-        start = self._first_normal(first_tangent)
-        bounds, helpers, series, offsets, stats = _frames_kernels.build_rmf(
+        start = first_normal(first_tangent, self._up)
+        bounds, helpers, series, offsets, stats = _rmf_kernels.build_rmf(
             coefficients, start, 0.9 * tolerance
         )
         self._bounds, self._helpers = read_only(bounds), read_only(helpers)
@@ -359,167 +324,11 @@ class FrameTable:
         self._max_error = min(estimates + _rmf_rounding(pieces), math.pi)
         self._holonomy = 0.0
         if self._closed:
-            self._holonomy = float(_signed_angle(stats[4:7], start, first_tangent))
-
-    def _principal_normals_at_rest(
-        self,
-        d: FloatArray,
-        tangents: FloatArray,
-        normals: FloatArray,
-        valid: npt.NDArray[np.bool_],
-    ) -> None:
-        """Frenet normals at knots where the speed is zero: the limit of the principal normal.
-
-        There the curvature is infinite (the table's curvature vector is zero by convention),
-        but the principal normal has a limit. With a = P'' and b = P''' at the knot,
-        P'(t0 + h) ~ a h + b h^2 / 2 and the part of P'' across the tangent is ~ (h / 2) times
-        the part of b across a, so the limit is +(that part) leaving the knot and -(it)
-        arriving at it (the end of an open curve), where the tangent is -a / |a|.
-        """
-        at_rest = np.flatnonzero(~valid)
-        if at_rest.size == 0:
-            return
-        spline = self._table.spline
-        u = self._table.param_at(d[at_rest])
-        first, second, third = (spline(u, nu=nu) for nu in (1, 2, 3))
-        stopped = np.all(first == 0.0, axis=-1) & np.any(second != 0.0, axis=-1)
-        along = np.sum(third * tangents[at_rest], axis=-1, keepdims=True)
-        across = third - along * tangents[at_rest]
-        size = np.linalg.norm(across, axis=-1)
-        keep = stopped & (size > 1e-12 * np.linalg.norm(third, axis=-1))
-        arriving = (u == spline.n_segments) & (not spline.closed)
-        sign = np.where(arriving, -1.0, 1.0)[:, np.newaxis]
-        rows = at_rest[keep]
-        normals[rows] = perpendicular(sign[keep] * across[keep], tangents[rows])
-        valid[rows] = True
-
-    def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
-        table = self._table
-        starts = table.distance_at(np.arange(table.spline.n_segments + 0.0))
-        edges = np.unique(np.concatenate([_interval_edges(table), starts, [self._length]]))
-        lengths = np.diff(edges)
-        # the tangent's turn over each interval, from 8 probes, sets its number of pilot steps
-        probes = 8
-        fractions = np.arange(probes + 1) / probes
-        inside = edges[:-1, np.newaxis] + lengths[:, np.newaxis] * fractions
-        probe_tangents = table.sample_by_distance(inside, nu=1)
-        chords = np.linalg.norm(np.diff(probe_tangents, axis=1), axis=-1)
-        turns = np.sum(2.0 * np.arcsin(np.minimum(0.5 * chords, 1.0)), axis=1)  # to ~eps
-        if self._curvature_threshold is None:  # 5% of the mean curvature
-            self._curvature_threshold = 0.05 * float(turns.sum()) / self._length
-        pilot = 2 * np.maximum(_PILOT_STEPS // 2, np.ceil(turns / (2.0 * _PILOT_TURN)))
-        pilot = pilot.astype(np.intp)
-        local, noise = self._pilot_errors(edges, pilot)
-        # the truncation's share of the tolerance leaves room for the rounding of twice the
-        # steps a first allocation asks for (and is at least half the tolerance)
-        steps = self._steps(local, pilot, tolerance, turns, max_turn)
-        share = max(0.5 * tolerance, tolerance - _rounding(noise, pilot, 2 * steps))
-        steps = self._steps(local, pilot, share, turns, max_turn)
-        truncation = float(np.sum(local * (pilot / steps) ** 4))
-        # no angle error exceeds pi (where the estimate does, a cusp reversed the tangent)
-        self._max_error = min(truncation + _rounding(noise, pilot, steps), math.pi)
-        distances = np.unique(  # strictly increasing, even where edges are an ulp apart
-            np.append(_spaced(edges, steps), self._length)
-        )
-        positions = table.sample_by_distance(distances)
-        tangents = table.sample_by_distance(distances, nu=1)
-        candidates, valid = self._candidates(distances, tangents)
-        if not valid[0]:  # the start: world up made perpendicular to the tangent
-            start = perpendicular(self._up, tangents[0])
-            if np.linalg.norm(np.cross(tangents[0], self._up)) <= _PARALLEL:
-                start = _any_perpendicular(tangents[0])
-            candidates[0] = start
-        valid[0] = True
-        normals = np.empty_like(positions)
-        _frames_kernels.propagate_normals(
-            positions, tangents, candidates, valid, self._mode == "frenet", normals
-        )
-        if self._mode != "rotation_minimizing":
-            _blend_carried_runs(distances, positions, tangents, normals, valid, self._closed)
-        # the turn about the tangent from a node's carried normal to the next node's normal,
-        # interpolated across each step by queries: zero for rotation-minimizing frames, whose
-        # nodes are the carried normals (recomputing it gives rounding, below 1e-16)
-        twist = np.zeros(distances.size - 1)
-        if self._mode != "rotation_minimizing":
-            arriving = perpendicular(
-                double_reflection(
-                    positions[:-1], tangents[:-1], normals[:-1], positions[1:], tangents[1:]
-                ),
-                tangents[1:],
-            )
-            twist = _signed_angle(arriving, normals[1:], tangents[1:])
-        self._twist = read_only(twist)
-        self._exact = read_only(valid[:-1] & valid[1:])  # steps where the mode's rule holds
-        self._holonomy = 0.0
-        if self._closed and self._mode == "rotation_minimizing":
-            self._holonomy = float(_signed_angle(normals[-1], normals[0], tangents[0]))
-        self._node_distances = read_only(distances)
-        self._node_positions = read_only(positions)
-        self._node_tangents = read_only(tangents)
-        self._node_normals = read_only(normals)
-
-    @staticmethod
-    def _steps(
-        local: FloatArray,
-        pilot: npt.NDArray[np.intp],
-        tolerance: float,
-        turns: FloatArray,
-        max_turn: float | None,
-    ) -> npt.NDArray[np.intp]:
-        """Steps per interval: the allocation for ``tolerance``, capped, then ``max_turn``."""
-        steps = np.minimum(np.ceil(_allocate(local, pilot, tolerance)), _MAX_REFINE * pilot)
-        densest = np.maximum(_DENSEST_STEPS, np.ceil(turns / _DENSEST_TURN))
-        steps = np.maximum(np.minimum(steps, densest), pilot)
-        if max_turn is not None:
-            steps = np.maximum(steps, np.ceil(turns / max_turn))
-        return steps.astype(np.intp)
-
-    def _pilot_errors(
-        self, edges: FloatArray, pilot: npt.NDArray[np.intp]
-    ) -> tuple[FloatArray, float]:
-        """Each interval's estimated pilot-step errors (summed unsigned), and the rounding.
-
-        Step doubling: one normal is carried through every pilot node (fine), another through
-        every other one (coarse, the same interval ends since the step counts are even). The
-        transport maps the normal plane to the next by a rotation, so the angle between the two
-        normals grows, per coarse step, by the coarse step's error minus the two fine steps'
-        errors: with local errors ~ c h**5 that is 32 c h**5 - 2 c h**5, fifteen times the fine
-        steps' error. Rounding adds a few eps to each increment; it is counted, not floored
-        (on the planar curves of the tests, where the transport is exact, it sums to below
-        1e-15, and the allocation leaves intervals that small at their pilot count).
-
-        The rounding is measured: a third normal is carried through the pilot nodes with every
-        position and tangent coordinate moved by an ulp (up, down or not, at random from a
-        fixed seed), and the largest angle between it and the fine normal is returned. It
-        reflects the ulps of the positions (an ulp of a coordinate far from the origin tilts a
-        short chord, and a chord's tilt turns the carried normal by about its size times the
-        curvature) as well as the arithmetic.
-        """
-        table = self._table
-        distances = np.append(_spaced(edges, pilot), self._length)  # duplicates are harmless
-        positions = table.sample_by_distance(distances)
-        tangents = table.sample_by_distance(distances, nu=1)
-        rng = np.random.default_rng(0)  # fixed: every build of a table gives the same frames
-        nudged = (_nudge(positions, rng), _nudge(tangents, rng))
-        start = _any_perpendicular(tangents[0])
-        fine, coarse, noisy = (
-            _carry(points[::stride], directions[::stride], start)
-            for (points, directions), stride in (
-                ((positions, tangents), 1),
-                ((positions, tangents), 2),
-                (nudged, 1),
-            )
-        )
-        growth = np.abs(np.diff(_signed_angle(coarse, fine[::2], tangents[::2])))
-        growth = np.minimum(growth, 2.0 * np.pi - growth) / 15.0  # (a cusp turns them apart)
-        result: FloatArray = np.add.reduceat(growth, np.cumsum(pilot // 2) - pilot // 2)
-        return result, float(np.max(np.abs(_signed_angle(fine, noisy, tangents))))
+            self._holonomy = float(signed_angle(stats[4:7], start, first_tangent))
 
     # -- value semantics -----------------------------------------------------------------------
 
     def __reduce__(self) -> tuple[object, ...]:
-        import functools
-
         return (functools.partial(FrameTable, **self._options), (self._table,))
 
     def __repr__(self) -> str:
@@ -658,7 +467,7 @@ class FrameTable:
         frames = np.empty((flat.size, 3, 3))
         quaternions = np.empty((flat.size, 4))
         if self._mode == "rotation_minimizing":
-            _frames_kernels.query_rmf(
+            _rmf_kernels.query_rmf(
                 self._bounds, self._helpers, self._series, self._offsets, params, tangents, angles,
                 self._body, frames, quaternions,
             )  # fmt: skip
@@ -682,127 +491,97 @@ class FrameTable:
 
 def _rmf_rounding(pieces: int) -> float:
     """Allowance for the rounding of the rotation-minimizing angle over ``pieces`` pieces."""
-    return 16.0 * _EPS * (1.0 + math.sqrt(pieces))
+    return 16.0 * _frame_math.EPS * (1.0 + math.sqrt(pieces))
 
 
-def _signed_angle(a: FloatArray, b: FloatArray, axis: FloatArray) -> FloatArray:
-    """Angle (radians) turning ``a`` onto ``b`` about ``axis``, rows of shape (..., 3)."""
-    result: FloatArray = np.arctan2(np.sum(np.cross(a, b) * axis, axis=-1), np.sum(a * b, axis=-1))
-    return result
+def frame_table(table: ArcLengthTable, **options: Any) -> FrameTable:
+    """The :class:`FrameTable` of ``table`` with ``options``, built once and kept with the table.
 
+    Options as for :class:`FrameTable`; defaults are filled in, so ``frame_table(table)`` and
+    ``frame_table(table, up=(0, 0, 1))`` share one frame table. Options with array values
+    (``roll``) are not cached. The table keeps at most :data:`hermite._cache.MAX_DERIVED` (8)
+    frame tables, the least recently used dropped first, and threads asking at once share one
+    build. A kept frame table's ``table`` is an equal twin of ``table``
+    (``frame_table(table).table == table``) that shares its buffer, so nothing forms a
+    reference cycle.
 
-def _blend_carried_runs(
-    distances: FloatArray,
-    positions: FloatArray,
-    tangents: FloatArray,
-    normals: FloatArray,
-    valid: npt.NDArray[np.bool_],
-    closed: bool,
-) -> None:
-    """Spread, over each run of carried nodes, the turn onto the rule's normal that ends it.
-
-    Where the mode's rule is undefined (Frenet at tiny curvature, up-vector along ``up``) the
-    normal is carried rotation-minimally; without this, it would jump back onto the rule's
-    normal at the run's end. The turn grows linearly in distance across the run instead. On a
-    closed curve a run that reaches the last node (the first node's point) ends on the first
-    node's normal.
+    Examples
+    --------
+    >>> from hermite import ArcLengthTable, catmull_rom
+    >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]))
+    >>> frame_table(table) is frame_table(table, mode="rotation_minimizing")
+    True
     """
-    carried = np.flatnonzero(~valid)
-    if carried.size == 0:
-        return
-    breaks = np.flatnonzero(np.diff(carried) > 1)
-    for first, last in zip(
-        carried[np.concatenate([[0], breaks + 1])],
-        carried[np.concatenate([breaks, [carried.size - 1]])],
-        strict=True,
-    ):
-        start = distances[first - 1]
-        if last + 1 < normals.shape[0]:  # meet the next node's rule normal
-            arriving = perpendicular(
-                double_reflection(
-                    positions[last], tangents[last], normals[last], positions[last + 1],
-                    tangents[last + 1],
-                ),
-                tangents[last + 1],
-            )  # fmt: skip
-            turn = float(_signed_angle(arriving, normals[last + 1], tangents[last + 1]))
-            end = distances[last + 1]
-        elif closed:  # the last node is the first node's point: meet its normal there
-            turn = float(_signed_angle(normals[last], normals[0], tangents[last]))
-            end = distances[last]
-        else:  # an open end: nothing to meet
-            continue
-        weights = (distances[first : last + 1] - start) / (end - start)
-        normals[first : last + 1] = rotate_about(
-            normals[first : last + 1], tangents[first : last + 1], turn * weights
+    if not isinstance(table, ArcLengthTable):
+        raise TypeError(f"`table` must be an ArcLengthTable, got {type(table).__name__}")
+    try:  # defaults filled in, so frame_table(t) and frame_table(t, up=(0, 0, 1)) share one
+        bound = _frame_table_signature().bind(table, **options)
+        bound.apply_defaults()
+        key: tuple[object, ...] | None = (
+            "FrameTable",
+            *sorted((k, _hashable(v)) for k, v in bound.arguments.items() if k != "table"),
         )
+        hash(key)
+    except TypeError:  # an unknown option (FrameTable names it) or an unhashable value
+        key = None
+    if key is None:
+        return FrameTable(table, **options)
+    return table.derived(key, lambda twin: FrameTable(twin, **options))
 
 
-def _carry(positions: FloatArray, tangents: FloatArray, start: FloatArray) -> FloatArray:
-    """Rotation-minimizing normals carried from ``start`` through the nodes given."""
-    points, directions = np.ascontiguousarray(positions), np.ascontiguousarray(tangents)
-    candidates = np.zeros_like(points)
-    candidates[0] = start
-    valid = np.zeros(points.shape[0], dtype=bool)
-    valid[0] = True
-    normals = np.empty_like(points)
-    _frames_kernels.propagate_normals(points, directions, candidates, valid, False, normals)
-    return normals
+def orientation_by_distance(table: ArcLengthTable, d: npt.ArrayLike, **options: Any) -> FloatArray:
+    """Scalar-first quaternions ``(..., 4)`` of the path's frames at distances ``d``.
 
+    One call for game code: ``frame_table(table, **options).orientation_by_distance(d)``.
 
-def _nudge(values: FloatArray, rng: np.random.Generator) -> FloatArray:
-    """``values`` each moved by an ulp up, by an ulp down or not at all, at random."""
-    way = rng.integers(-1, 2, values.shape)
-    toward = np.where(way > 0, np.inf, -np.inf)
-    result: FloatArray = np.where(way == 0, values, np.nextafter(values, toward))
-    return result
+    Parameters
+    ----------
+    table : ArcLengthTable
+        The path, a 3D curve.
+    d : array_like, shape (...)
+        Distances along the curve.
+    **options
+        As for :class:`FrameTable` (``mode``, default ``"rotation_minimizing"``; ``up``,
+        ``forward_axis``, ``up_axis``, ``roll``, ...).
 
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Unit quaternions ``(w, x, y, z)`` taking the body's axes onto the frames.
 
-def _rounding(noise: float, pilot: npt.NDArray[np.intp], steps: npt.NDArray[np.intp]) -> float:
-    """Allowance for the rounding of the transport through ``steps`` steps per interval.
-
-    Four times the pilot's measured ``noise`` (at least eps), grown like a random walk from the
-    pilot's number of steps to the final one. Checked on the curves of the tests, a 200-point
-    random walk and small curves 1e3 to 1e4 from the origin: the drift of the final normals
-    with every position and tangent moved by an ulp, and against the same steps in 80-bit
-    arithmetic, stayed 2 to 6 times below it.
+    Examples
+    --------
+    >>> from hermite import ArcLengthTable, catmull_rom
+    >>> line = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [0.0, 5.0, 0.0]]))
+    >>> orientation_by_distance(line, 2.0).round(12)  # +X forward turned onto +Y
+    array([0.70710678, 0.        , 0.        , 0.70710678])
     """
-    return 4.0 * max(noise, _EPS) * math.sqrt(float(steps.sum()) / float(pilot.sum()))
+    return frame_table(table, **options).orientation_by_distance(d)
 
 
-def _allocate(local: FloatArray, pilot: npt.NDArray[np.intp], tolerance: float) -> FloatArray:
-    """Steps per interval, at least ``pilot``, the fewest in all for a total error ``tolerance``.
+def transform_by_distance(
+    table: ArcLengthTable, d: npt.ArrayLike, **options: Any
+) -> tuple[FloatArray, FloatArray]:
+    """Positions ``(..., 3)`` and scalar-first quaternions ``(..., 4)`` at distances ``d``.
 
-    With n steps instead of the pilot's m an interval's error is e (m / n)**4. Lagrange:
-    n = c (e m**4) ** (1/5) with c = (sum of (e m**4) ** (1/5) / tolerance) ** (1/4) over the
-    intervals above their pilot count, the others keeping their pilot count and error.
+    The per-frame transform of an object moving along the path; ``options`` as for
+    :func:`orientation_by_distance`.
     """
-    weights = (local * pilot.astype(np.float64) ** 4) ** 0.2
-    steps = pilot.astype(np.float64)
-    free = local > 0.0
-    for _ in range(local.size + 1):  # each pass fixes more intervals at their pilot count
-        left = tolerance - float(np.sum(local[~free]))
-        if not np.any(free) or left <= 0.0:
-            break
-        scale = (float(np.sum(weights[free])) / left) ** 0.25
-        proposal = scale * weights
-        low = free & (proposal < pilot)
-        if not np.any(low):
-            steps[free] = proposal[free]
-            break
-        free &= ~low
-    return steps
+    return frame_table(table, **options).transform_by_distance(d)
 
 
-def _spaced(edges: FloatArray, steps: npt.NDArray[np.intp]) -> FloatArray:
-    """``steps[i]`` evenly spaced distances from each ``edges[i]`` (included) to the next."""
-    offsets = np.arange(int(steps.sum())) - np.repeat(np.cumsum(steps) - steps, steps)
-    result: FloatArray = (
-        np.repeat(edges[:-1], steps) + np.repeat(np.diff(edges) / steps, steps) * offsets
-    )
-    return result
+@functools.cache
+def _frame_table_signature() -> inspect.Signature:
+    return inspect.signature(FrameTable)
 
 
-def _interval_edges(table: ArcLengthTable) -> FloatArray:
-    """Distances at the boundaries of the table's intervals."""
-    return unpack(table._buffer)[2]
+def _hashable(value: object) -> object:
+    """Tuples for small array-likes (axes, up vectors), so frame options can key a cache."""
+    if isinstance(value, list | tuple | np.ndarray):
+        try:
+            array = np.asarray(value)
+        except (TypeError, ValueError):  # ragged: left unhashable, so not cached
+            return [value]
+        if array.dtype.kind in "biuf" and array.ndim == 1:
+            return tuple(float(x) for x in array)
+    return value

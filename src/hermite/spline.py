@@ -14,7 +14,8 @@ unless ``extrapolate=True``, in which case the first and last cubics are continu
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal
+from collections.abc import Callable, Hashable
+from typing import TYPE_CHECKING, Literal, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -35,6 +36,8 @@ if TYPE_CHECKING:
     from scipy.interpolate import PPoly
 
 __all__ = ["HermiteSpline"]
+
+T = TypeVar("T")
 
 
 def _segment_end_points(points: FloatArray, closed: bool) -> tuple[FloatArray, FloatArray]:
@@ -160,36 +163,86 @@ class HermiteSpline:
         self._closed = bool(closed)
         self._extrapolate = bool(extrapolate)
         self._end = _last_knot(self._points, self._segment_tangents, self._closed)
-        # Objects derived from this immutable spline, kept by the layers above (for example
-        # arc-length tables, keyed by their options). Never part of equality or pickling.
-        self._memo = DerivedCache()
+        self._memo = DerivedCache()  # values derived by the layers above: see derived()
 
-    def _with_segments(
-        self, points: FloatArray, first: int, stop: int, tangents: FloatArray
+    def with_segments(
+        self, points: npt.ArrayLike, first: int, stop: int, tangents: npt.ArrayLike
     ) -> HermiteSpline:
         """A copy of this spline with segments ``[first, stop)`` replaced, on knots ``points``.
 
-        ``tangents`` (k, 2, dim) are the new segments' tangents; they run between knots
-        ``first .. first + k`` of ``points`` (validated by the caller). Segments outside the
-        range are copied, not recomputed, so an edit costs the copies plus k segments.
+        The tool of local edits (:class:`hermite.EditablePath`): segments outside the range are
+        copied, not recomputed, so an edit costs the copies plus the new segments.
+
+        Parameters
+        ----------
+        points : array_like, shape (n', dim)
+            The knots of the edited curve (this spline's, with some moved, inserted or removed).
+        first, stop : int
+            The replaced segments of this spline, ``0 <= first <= stop <= n_segments``.
+        tangents : array_like, shape (k, 2, dim)
+            The new segments' outgoing and incoming tangents; they run between knots
+            ``first .. first + k`` of ``points`` (modulo ``n'`` on a closed spline), and
+            ``k`` makes the segment count right: ``n_segments - (stop - first) + k`` segments
+            for ``n'`` knots.
+
+        Returns
+        -------
+        HermiteSpline
+            Equal to the spline built from scratch on ``points`` with these tangents.
         """
+        knots_all = as_points(points, "points")
+        slopes = as_float_array(tangents, "tangents")
+        n, dim = knots_all.shape
+        n_old = self.n_segments
+        if not (isinstance(first, int) and isinstance(stop, int) and 0 <= first <= stop <= n_old):
+            raise ValueError(
+                f"`first` and `stop` must satisfy 0 <= first <= stop <= {n_old}, "
+                f"got {first!r} and {stop!r}"
+            )
+        k = slopes.shape[0] if slopes.ndim == 3 else -1
+        n_segments = n if self._closed else n - 1
+        fits = n_old - (stop - first) + k == n_segments
+        if dim != self.dim or slopes.shape != (k, 2, dim) or not fits:
+            raise ValueError(
+                f"`tangents` must have shape (k, 2, {self.dim}) with k = "
+                f"{n_segments - n_old + stop - first} for {n} points of dimension {self.dim}, "
+                f"got shape {slopes.shape} and points of dimension {dim}"
+            )
         spline = object.__new__(HermiteSpline)
-        k = tangents.shape[0]
-        index = np.arange(first, first + k + 1) % points.shape[0]
-        knots = points[index]
-        fresh = _power_coefficients(knots[:-1], tangents, knots[1:])
+        index = np.arange(first, first + k + 1) % n
+        knots = knots_all[index]
+        fresh = _power_coefficients(knots[:-1], slopes, knots[1:])
         old = self._coefficients
         spline._coefficients = read_only(np.concatenate([old[:first], fresh, old[stop:]]))
         segment_tangents = self._segment_tangents
         spline._segment_tangents = read_only(
-            np.concatenate([segment_tangents[:first], tangents, segment_tangents[stop:]])
+            np.concatenate([segment_tangents[:first], slopes, segment_tangents[stop:]])
         )
-        spline._points = read_only(points)
+        spline._points = read_only(knots_all)
         spline._closed = self._closed
         spline._extrapolate = self._extrapolate
         spline._end = _last_knot(spline._points, spline._segment_tangents, spline._closed)
         spline._memo = DerivedCache()
         return spline
+
+    def derived(self, key: Hashable, build: Callable[[HermiteSpline], T]) -> T:
+        """A value derived from this spline, built once per ``key`` and kept with the spline.
+
+        The accessor the layers above use for what they compute from a spline (arc-length
+        tables keyed by their options, closest-point boxes). ``build`` receives an equal twin
+        of this spline that shares its arrays but not its cache, so the value kept does not
+        refer back to this spline: dropping the spline's last reference frees it at once. At
+        most :data:`hermite._cache.MAX_DERIVED` (8) values are kept, the least recently used
+        dropped first; threads asking at once share one build. Never part of equality or
+        pickling.
+
+        Examples
+        --------
+        >>> spline = HermiteSpline([[0.0], [1.0]], [[1.0], [1.0]])
+        >>> spline.derived("ends", lambda s: s([0.0, 1.0])).tolist()
+        [[0.0], [1.0]]
+        """
+        return self._memo.get(key, lambda: build(self._twin()))
 
     def _twin(self) -> HermiteSpline:
         """An equal spline sharing this one's read-only arrays, with a cache of its own.

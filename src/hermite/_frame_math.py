@@ -1,0 +1,145 @@
+"""Shared frame arithmetic in NumPy: perpendiculars, turns about a tangent, double reflection.
+
+Used by the frames layer and by the frame kernels' NumPy references alike (the kernels have their
+own scalar versions), together with the constants that the kernels, references and API share.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hermite._quadrature import EPS
+from hermite._validation import FloatArray
+
+__all__ = [
+    "EPS",
+    "FRENET",
+    "PARALLEL",
+    "RMF_HELPER_LIMIT",
+    "RMF_MAX_DEPTH",
+    "RMF_NOISE",
+    "ROTATION_MINIMIZING",
+    "UP_VECTOR",
+    "any_perpendicular",
+    "cross_rows",
+    "double_reflection",
+    "first_normal",
+    "matrix_quaternions",
+    "perpendicular",
+    "rotate_about",
+    "signed_angle",
+]
+
+# Rotation-minimizing pieces: the helper h keeps |h . T| at or below RMF_HELPER_LIMIT on its
+# piece; pieces halve at most RMF_MAX_DEPTH times per segment; a piece whose Chebyshev tail is
+# within RMF_NOISE eps of its largest rate is at the rounding floor (halving will not help).
+RMF_HELPER_LIMIT = 0.9
+RMF_MAX_DEPTH = 30
+RMF_NOISE = 32.0
+
+# Frame modes as the query kernels number them.
+ROTATION_MINIMIZING, FRENET, UP_VECTOR = 0, 1, 2
+PARALLEL = 1e-9  # |T x up| below this counts as parallel
+
+
+def perpendicular(vector: FloatArray, tangent: FloatArray) -> FloatArray:
+    """``vector`` made perpendicular to unit ``tangent`` and unit, rows of shape (..., 3)."""
+    rest = vector - np.sum(vector * tangent, axis=-1, keepdims=True) * tangent
+    # twice: when vector is nearly along the tangent, one pass leaves an error of
+    # eps / |rest| along it; the second removes that
+    rest = rest - np.sum(rest * tangent, axis=-1, keepdims=True) * tangent
+    norm = np.sqrt(np.sum(rest * rest, axis=-1, keepdims=True))
+    result: FloatArray = rest / np.where(norm > 0.0, norm, 1.0)
+    return result
+
+
+def cross_rows(a: FloatArray, b: FloatArray) -> FloatArray:
+    return np.stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ],
+        axis=-1,
+    )
+
+
+def rotate_about(normal: FloatArray, tangent: FloatArray, angle: FloatArray) -> FloatArray:
+    """Rotate ``normal`` (perpendicular to unit ``tangent``) by ``angle`` about the tangent."""
+    turn = angle[:, np.newaxis]
+    result: FloatArray = np.cos(turn) * normal + np.sin(turn) * cross_rows(tangent, normal)
+    return result
+
+
+def matrix_quaternions(m: FloatArray) -> FloatArray:
+    """Unit scalar-first quaternions of rotation matrices (m, 3, 3), ``w >= 0`` (Shepperd)."""
+    trace = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
+    squares = np.stack(
+        [
+            1.0 + trace,
+            1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2],
+            1.0 - m[:, 0, 0] + m[:, 1, 1] - m[:, 2, 2],
+            1.0 - m[:, 0, 0] - m[:, 1, 1] + m[:, 2, 2],
+        ],
+        axis=-1,
+    )
+    pick = np.argmax(squares, axis=-1)
+    a, b, c = m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]
+    d, e, f = m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1]
+    rows = np.stack(
+        [
+            np.stack([squares[:, 0], a, b, c], -1),
+            np.stack([a, squares[:, 1], d, e], -1),
+            np.stack([b, d, squares[:, 2], f], -1),
+            np.stack([c, e, f, squares[:, 3]], -1),
+        ],
+        axis=1,
+    )
+    chosen = rows[np.arange(m.shape[0]), pick]
+    chosen = chosen / np.sqrt(np.sum(chosen * chosen, axis=-1, keepdims=True))
+    # canonical sign: w > 0, or on a tie the first nonzero of x, y, z positive
+    first = np.take_along_axis(chosen, np.argmax(chosen != 0.0, axis=-1)[:, np.newaxis], -1)
+    result: FloatArray = np.where(first < 0.0, -chosen, chosen) + 0.0
+    return result
+
+
+def double_reflection(
+    x0: FloatArray, t0: FloatArray, r0: FloatArray, x1: FloatArray, t1: FloatArray
+) -> FloatArray:
+    """Carry the normal ``r0`` at ``(x0, t0)`` to the point ``x1`` with unit tangent ``t1``.
+
+    Wang, Juttler, Zheng and Liu (2008): reflect in the plane bisecting ``x0 x1``, then in the
+    plane that takes the reflected tangent onto ``t1``. All arguments have shape ``(..., 3)``;
+    a zero-length step or an exact tangent match skips the corresponding reflection.
+    """
+    v1 = x1 - x0
+    c1 = np.sum(v1 * v1, axis=-1, keepdims=True)
+    safe1 = np.where(c1 > 0.0, c1, 1.0)
+    factor = np.where(c1 > 0.0, 2.0 / safe1, 0.0)
+    r_left = r0 - factor * np.sum(v1 * r0, axis=-1, keepdims=True) * v1
+    t_left = t0 - factor * np.sum(v1 * t0, axis=-1, keepdims=True) * v1
+    v2 = t1 - t_left
+    c2 = np.sum(v2 * v2, axis=-1, keepdims=True)
+    safe2 = np.where(c2 > 0.0, c2, 1.0)
+    factor2 = np.where(c2 > 0.0, 2.0 / safe2, 0.0)
+    result: FloatArray = r_left - factor2 * np.sum(v2 * r_left, axis=-1, keepdims=True) * v2
+    return result
+
+
+def any_perpendicular(tangent: FloatArray) -> FloatArray:
+    """A unit vector perpendicular to the unit 3-vector ``tangent``."""
+    helper = np.eye(3)[int(np.argmin(np.abs(tangent)))]
+    return perpendicular(helper, tangent)
+
+
+def first_normal(tangent: FloatArray, up: FloatArray) -> FloatArray:
+    """World ``up`` made perpendicular to unit ``tangent`` (any perpendicular if parallel)."""
+    if np.linalg.norm(np.cross(tangent, up)) <= PARALLEL:
+        return any_perpendicular(tangent)
+    return perpendicular(up, tangent)
+
+
+def signed_angle(a: FloatArray, b: FloatArray, axis: FloatArray) -> FloatArray:
+    """Angle (radians) turning ``a`` onto ``b`` about ``axis``, rows of shape (..., 3)."""
+    result: FloatArray = np.arctan2(np.sum(np.cross(a, b) * axis, axis=-1), np.sum(a * b, axis=-1))
+    return result
