@@ -1034,9 +1034,13 @@ def test_bad_arguments_name_the_argument():
     with pytest.raises(TypeError, match="`d`"):
         table.param_at([1 + 2j])
     with pytest.raises(ValueError, match="`u`"):
-        table.distance_at([-0.5])
+        table.distance_at([-0.5], out_of_range="error")
     with pytest.raises(ValueError, match="`u`"):
-        table.distance_at([2.5])
+        table.distance_at([2.5], out_of_range="error")
+    with pytest.raises(ValueError, match="`u`"):
+        ArcLengthTable(spline, out_of_range="error").distance_at([2.5])
+    with pytest.raises(ValueError, match="`out_of_range`"):
+        table.distance_at([0.5], out_of_range="wrap")
 
 
 def test_default_table_and_repr():

@@ -12,7 +12,6 @@ from scipy.optimize import minimize_scalar
 
 from hermite import ArcLengthTable, HermiteSpline, catmull_rom
 from hermite import _closest_kernels as kernels
-from hermite import _closest_reference as reference
 from hermite.closest import bounding_boxes, closest_parameter
 
 
@@ -82,21 +81,6 @@ def test_nearest_point_matches_dense_sampling(dim, closed):
                 assert abs(d_q - d_ref) <= 1e-9 * table.length
 
 
-@pytest.mark.parametrize("closed", [False, True])
-def test_kernel_matches_its_numpy_twin(closed):
-    rng = np.random.default_rng(5 + closed)
-    spline = random_curve(rng, 3, closed, n=12)
-    points = rng.normal(size=(300, 3)) * 4.0
-    u = closest_parameter(spline, points)
-    twin = reference.closest_on_curve(spline.coefficients, points)
-    gap = np.linalg.norm(spline(u) - points, axis=1)
-    twin_gap = np.linalg.norm(spline(twin) - points, axis=1)
-    np.testing.assert_allclose(gap, twin_gap, rtol=0, atol=1e-12)
-    unique = np.abs(u - twin) < 1e-6
-    assert unique.mean() > 0.95  # ties are rare for random points
-    np.testing.assert_allclose(u[unique], twin[unique], rtol=0, atol=1e-10)
-
-
 def test_pruned_search_equals_every_segment_solved():
     rng = np.random.default_rng(3)
     spline = catmull_rom(rng.normal(size=(300, 3)).cumsum(axis=0))
@@ -135,37 +119,6 @@ def test_circle_centre_is_equidistant_from_everything():
     assert 0.0 <= float(u) <= ring.n_segments
     radius = np.linalg.norm(ring(np.linspace(0, 16, 1601)), axis=1).min()
     assert np.linalg.norm(ring(u)) == pytest.approx(radius, abs=1e-12)
-
-
-@pytest.mark.parametrize("closed", [False, True])
-def test_windows_search_only_their_stretch(closed):
-    rng = np.random.default_rng(21 + closed)
-    spline = random_curve(rng, 2, closed, n=10)
-    n = spline.n_segments
-    points = rng.normal(size=(30, 2)) * 3.0
-    lows = rng.uniform(-0.5 if not closed else 0.0, n, 30)
-    spans = rng.uniform(0.1, 3.0, 30)
-    windows = np.column_stack([lows, lows + spans])
-    u = closest_parameter(spline, points, windows)
-    twin = reference.closest_in_windows(
-        spline.coefficients, points, _clipped(windows, n, closed), closed
-    )
-    for point, (low, high), u_q, u_twin in zip(points, windows, u, twin, strict=True):
-        if not closed:
-            low, high = max(low, 0.0), min(high, n)
-            assert low - 1e-12 <= u_q <= high + 1e-12
-        else:
-            assert (u_q - low) % n <= high - low + 1e-12
-        _, gap_ref = brute_force(spline, point, low, high)
-        gap = np.linalg.norm(spline(u_q) - point)
-        assert gap <= gap_ref + 1e-12
-        assert gap == pytest.approx(np.linalg.norm(spline(u_twin) - point), abs=1e-12)
-
-
-def _clipped(windows, n, closed):
-    if closed:
-        return windows
-    return np.clip(windows, 0.0, n)
 
 
 def test_window_across_the_seam_of_a_loop():
@@ -251,17 +204,50 @@ def test_bad_input_is_refused_by_name():
         table.closest_distance([0.0, 0.0], near=0.0, window=0.0)
     with pytest.raises(ValueError, match="`near` must be finite"):
         table.closest_distance([0.0, 0.0], near=np.inf)
-    with pytest.raises(ValueError, match=r"`windows` must have shape \(\.\.\., 2\)"):
-        closest_parameter(spline, [0.0, 0.0], windows=[1.0, 2.0, 3.0])
-    with pytest.raises(ValueError, match="`windows` must have low <= high"):
-        closest_parameter(spline, [0.0, 0.0], windows=[1.0, 0.5])
-    with pytest.raises(ValueError, match="`windows` of shape"):
-        closest_parameter(spline, [[0.0, 0.0]] * 3, windows=[[0.0, 1.0]] * 2)
+    with pytest.raises(ValueError, match=r"`ranges` must have shape \(\.\.\., 2\)"):
+        closest_parameter(spline, [0.0, 0.0], ranges=[1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="`ranges` must have low <= high"):
+        closest_parameter(spline, [0.0, 0.0], ranges=[1.0, 0.5])
+    with pytest.raises(ValueError, match="`ranges` of shape"):
+        closest_parameter(spline, [[0.0, 0.0]] * 3, ranges=[[0.0, 1.0]] * 2)
     loop = catmull_rom([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0]], closed=True)
-    with pytest.raises(ValueError, match="`windows` must span at most one lap"):
-        closest_parameter(loop, [0.0, 0.0], windows=[0.0, 3.5])
+    with pytest.raises(ValueError, match="`ranges` must span at most one lap"):
+        closest_parameter(loop, [0.0, 0.0], ranges=[0.0, 3.5])
     with pytest.raises(TypeError, match="`spline` must be a HermiteSpline"):
         closest_parameter(table, [0.0, 0.0])
+
+
+def test_ranges_search_only_their_stretch_of_the_parameter():
+    line = catmull_rom([[0.0, 0.0], [2.0, 0.0], [4.0, 0.0], [6.0, 0.0]], alpha=0.0)  # x = 2u
+    points = np.array([[1.0, 3.0], [5.0, -1.0], [9.0, 0.0]])
+    ranges = np.array([[1.5, 2.0], [0.0, 0.75], [-4.0, 1.0]])  # the last clipped to [0, 1]
+    ranges_copy = ranges.copy()
+    np.testing.assert_allclose(
+        closest_parameter(line, points, ranges=ranges), [1.5, 0.75, 1.0], rtol=0, atol=1e-12
+    )
+    np.testing.assert_array_equal(ranges, ranges_copy)
+    # positional, as ArcLengthTable passes them, and broadcast against the points
+    np.testing.assert_array_equal(
+        closest_parameter(line, points, ranges), closest_parameter(line, points, ranges=ranges)
+    )
+    np.testing.assert_allclose(
+        closest_parameter(line, points, [0.5, 1.0]), [0.5, 1.0, 1.0], rtol=0, atol=1e-12
+    )
+    # on a loop a range may run past n_segments, wrapping round (here the loop's first point)
+    loop = catmull_rom([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]], closed=True)
+    u = float(closest_parameter(loop, [-1.0, -1.0], ranges=[3.5, 4.5]))
+    assert u == pytest.approx(0.0, abs=1e-9) or u == pytest.approx(4.0, abs=1e-9)
+
+
+def test_windows_keyword_is_deprecated_for_ranges():
+    spline = catmull_rom([[0.0, 0.0], [2.0, 0.0], [4.0, 0.0]])
+    points = [[1.0, 3.0], [3.5, -1.0]]
+    with pytest.warns(DeprecationWarning, match=r"windows=\.\.\..*ranges=\.\.\.") as caught:
+        old = closest_parameter(spline, points, windows=[1.0, 2.0])
+    assert caught[0].filename == __file__
+    np.testing.assert_array_equal(old, closest_parameter(spline, points, ranges=[1.0, 2.0]))
+    with pytest.raises(TypeError, match="got `ranges` and the deprecated `windows`"):
+        closest_parameter(spline, points, [0.0, 1.0], windows=[1.0, 2.0])
 
 
 def test_bounding_boxes_hold_their_segments_and_children():

@@ -204,16 +204,16 @@ CASES = [
         id="validation-integer-closed",
     ),
     pytest.param(
-        lambda: HermiteSpline(TWO, TWO, extrapolate="yes"),
-        TypeError,
-        esc("`extrapolate` must be True or False, got 'yes'"),
-        id="validation-string-extrapolate",
+        lambda: HermiteSpline(TWO, TWO, out_of_range="yes"),
+        ValueError,
+        esc("`out_of_range` must be one of 'error', 'clamp', 'extrapolate', got 'yes'"),
+        id="validation-unknown-spline-out-of-range",
     ),
     pytest.param(
-        lambda: line2d()(0.5, extrapolate=0),
-        TypeError,
-        esc("`extrapolate` must be True or False, got 0"),
-        id="validation-integer-extrapolate-override",
+        lambda: line2d()(0.5, out_of_range=0),
+        ValueError,
+        esc("`out_of_range` must be one of 'error', 'clamp', 'extrapolate', got 0"),
+        id="validation-integer-spline-out-of-range-override",
     ),
     # -- _validation.py: as_real ----------------------------------------------------------------
     pytest.param(
@@ -399,92 +399,92 @@ CASES = [
         lambda: table2d().sample_by_distance(np.array([0.5, np.nan])),
         ValueError,
         esc("`d` must be finite, got nan at index (1,)"),
-        id="arclength-nan-distance-array",
+        id="arclength_queries-nan-distance-array",
     ),
     pytest.param(
         lambda: table2d().sample_by_distance(float("nan")),
         ValueError,
         esc("`d` must be finite, got "),
-        id="arclength-nan-distance-scalar-open",
+        id="arclength_queries-nan-distance-scalar-open",
     ),
     pytest.param(
         lambda: loop3d().sample_by_distance(float("inf")),
         ValueError,
         esc("`d` must be finite, got inf"),
-        id="arclength-infinite-distance-scalar-closed",
+        id="arclength_queries-infinite-distance-scalar-closed",
     ),
     pytest.param(
         lambda: table2d().param_at(np.array([np.inf])),
         ValueError,
         esc("`d` must be finite, got "),
-        id="arclength-infinite-distance-param-at",
+        id="arclength_queries-infinite-distance-param-at",
     ),
     pytest.param(
         lambda: ArcLengthTable(line2d(), out_of_range="error").sample_by_distance([0.5, 5.0]),
         ValueError,
         r"`d` must lie in \[0, [0-9.]+\] on this open curve with out_of_range='error', "
         r"got 5\.0 at index \(1,\)$",
-        id="arclength-distance-beyond-end",
+        id="arclength_queries-distance-beyond-end",
     ),
     pytest.param(
         lambda: table2d().param_at(-1.0, out_of_range="error"),
         ValueError,
         r"`d` must lie in \[0, [0-9.]+\] on this open curve with out_of_range='error', got ",
-        id="arclength-distance-before-start-override",
+        id="arclength_queries-distance-before-start-override",
     ),
     pytest.param(
         lambda: table2d().sample_by_distance(10**400),
         ValueError,
         esc("`d` must be finite, got an integer of 401 digits"),
-        id="arclength-integer-distance-beyond-float64",
+        id="arclength_queries-integer-distance-beyond-float64",
     ),
     pytest.param(
-        lambda: table2d().distance_at([0.5, -0.5]),
+        lambda: table2d().distance_at([0.5, -0.5], out_of_range="error"),
         ValueError,
-        esc("`u` must lie in [0, 1] for this open spline, got -0.5"),
-        id="arclength-distance-at-parameter-outside",
+        esc("`u` must lie in [0, 1] for this open spline with out_of_range='error', got -0.5"),
+        id="arclength_queries-distance-at-parameter-outside",
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(),
         ValueError,
         esc("give exactly one of `n` and `spacing`, got n=None, spacing=None"),
-        id="arclength-evenly-spaced-neither",
+        id="arclength_queries-evenly-spaced-neither",
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(n=3, spacing=0.5),
         ValueError,
         esc("give exactly one of `n` and `spacing`, got n=3, spacing=0.5"),
-        id="arclength-evenly-spaced-both",
+        id="arclength_queries-evenly-spaced-both",
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(n=2.5),
         TypeError,
         esc("`n` must be an integer, got 2.5"),
-        id="arclength-evenly-spaced-float-n",
+        id="arclength_queries-evenly-spaced-float-n",
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(n=0),
         ValueError,
         esc("`n` must be in [1, 100000000], got 0"),
-        id="arclength-evenly-spaced-zero-n",
+        id="arclength_queries-evenly-spaced-zero-n",
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(spacing=-0.5),
         ValueError,
         esc("`spacing` must be positive, got -0.5"),
-        id="arclength-evenly-spaced-negative-spacing",
+        id="arclength_queries-evenly-spaced-negative-spacing",
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(spacing=1e-12),
         ValueError,
         esc("`spacing` 1e-12 gives more than 100000000 points; use a larger one"),
-        id="arclength-evenly-spaced-tiny-spacing",
+        id="arclength_queries-evenly-spaced-tiny-spacing",
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(spacing=5e-324),
         ValueError,
         esc("`spacing` 5e-324 gives more than 100000000 points"),
-        id="arclength-evenly-spaced-subnormal-spacing",
+        id="arclength_queries-evenly-spaced-subnormal-spacing",
     ),
     pytest.param(
         lambda: ArcLengthTable(line2d(), samples_per_segment=2.5),
@@ -528,6 +528,42 @@ CASES = [
         esc("`spline` must be a HermiteSpline, got ArcLengthTable") + "$",
         id="arclength-sample-by-distance-of-table",
     ),
+    pytest.param(
+        lambda: table2d().with_segments(catmull_rom([[0, 0], [1, 0], [2, 1]], closed=True), 0, 1),
+        TypeError,
+        esc("`spline` must be a HermiteSpline, open or closed as the table's") + "$",
+        id="arclength-with-segments-closed-spline",
+    ),
+    pytest.param(
+        lambda: table2d().with_segments(line2d(), 1, 0),
+        ValueError,
+        esc("`first` and `stop` must satisfy 0 <= first <= stop <= 1, got 1 and 0") + "$",
+        id="arclength-with-segments-range",
+    ),
+    pytest.param(
+        lambda: table2d().with_segments(HermiteSpline([[0.0], [1.0]], [[1.0], [1.0]]), 0, 1),
+        ValueError,
+        esc("`spline` does not fit the replaced segments of this table") + "$",
+        id="arclength-with-segments-other-dimension",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), None, 1e-8, "clamp", "extra"),
+        TypeError,
+        esc("ArcLengthTable() got 4 options by position, more than its 3 (`samples_per_segment`, "),
+        id="deprecation-too-many-positional",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(line2d(), None, 1e-8, tolerance=1e-8),
+        TypeError,
+        esc("ArcLengthTable() got `tolerance` by position and by keyword") + "$",
+        id="deprecation-option-by-position-and-keyword",
+    ),
+    pytest.param(
+        lambda: hermite.frame_table(line2d()),
+        TypeError,
+        esc("`table` must be an ArcLengthTable, got HermiteSpline") + "$",
+        id="orientation-frame-table-of-spline",
+    ),
     # -- basis.py -------------------------------------------------------------------------------
     pytest.param(
         lambda: derivative_coefficients(np.zeros((3, 2)), 1),
@@ -558,19 +594,19 @@ CASES = [
         lambda: FrameTable(table3d(), up=[0.0, 1.0]),
         ValueError,
         esc("`up` must be a 3-vector, got shape (2,)"),
-        id="frames-2-vector-up",
+        id="validation-2-vector-up",
     ),
     pytest.param(
         lambda: FrameTable(table3d(), up_axis=np.eye(3)),
         ValueError,
         esc("`up_axis` must be a 3-vector, got shape (3, 3)"),
-        id="frames-matrix-up-axis",
+        id="validation-matrix-up-axis",
     ),
     pytest.param(
         lambda: FrameTable(table3d(), forward_axis=[0, 0, 0]),
         ValueError,
         esc("`forward_axis` must be nonzero, got [0.0, 0.0, 0.0]"),
-        id="frames-zero-forward-axis",
+        id="validation-zero-forward-axis",
     ),
     pytest.param(
         lambda: FrameTable(table3d(), forward_axis=(2.0, 0.0, 0.0), up_axis=(1.0, 1.0, 0.0)),
@@ -639,6 +675,16 @@ CASES = [
         ValueError,
         esc("`roll` on a closed curve: a key a lap after the first must repeat its angle, got "),
         id="frames-roll-lap-key-changes-angle",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), out_of_range="error").orientation_by_distance([0.0, -0.5]),
+        ValueError,
+        esc("`d` must lie in [0, ")
+        + r"[0-9.e+-]+"
+        + esc("] on this open curve with ")
+        + esc("out_of_range='error', got -0.5 at index 1")
+        + "$",
+        id="frames-distance-outside-with-error",
     ),
     # -- quaternion.py --------------------------------------------------------------------------
     pytest.param(
@@ -790,13 +836,13 @@ CASES = [
             "`control_points` must have shape (n_segments, 4, dim) with n_segments >= 1 "
             "and dim >= 1, got shape (2, 3, 2)"
         ),
-        id="spline-bezier-three-controls",
+        id="bezier-three-controls",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier(np.zeros((0, 4, 2))),
         ValueError,
         esc("`control_points` must have shape (n_segments, 4, dim) with n_segments >= 1"),
-        id="spline-bezier-no-segments",
+        id="bezier-no-segments",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier([[[0.0], [1e308], [-1e308], [0.0]]]),
@@ -805,7 +851,7 @@ CASES = [
             "`control_points` are too large: the tangents overflow float64 "
             "(largest magnitude 1e+308)"
         ),
-        id="spline-bezier-handle-overflow",
+        id="bezier-handle-overflow",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier(
@@ -816,7 +862,7 @@ CASES = [
             "`control_points` segments must join: a segment's last point must equal the "
             "next segment's first point, largest gap 1"
         ),
-        id="spline-bezier-gap-open",
+        id="bezier-gap-open",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier(
@@ -827,13 +873,13 @@ CASES = [
             "`control_points` segments must join: a segment's last point must equal the "
             "next segment's first point (and the last the first), largest gap 7"
         ),
-        id="spline-bezier-gap-closed",
+        id="bezier-gap-closed",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier([[[0.0], [1.0], [2.0], [0.0]]], closed=True),
         ValueError,
         esc("`control_points` of a closed spline need at least 2 segments"),
-        id="spline-bezier-closed-single-segment",
+        id="bezier-closed-single-segment",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier([[[0.0], [5e307], [-5e307], [0.0]]]),
@@ -848,22 +894,46 @@ CASES = [
         lambda: line2d()([0.5, 2.0]),
         ValueError,
         esc(
-            "`u` must lie in [0, 1] for this open spline "
-            "(pass extrapolate=True to continue the end segments), got "
+            "`u` must lie in [0, 1] for this open spline with out_of_range='error' "
+            "(pass out_of_range='clamp' or 'extrapolate' to accept it), got 2.0"
         ),
         id="spline-parameter-beyond-end",
     ),
     pytest.param(
-        lambda: HermiteSpline(TWO, [[0.0], [0.0]], extrapolate=True)(1e200),
+        lambda: HermiteSpline(TWO, [[0.0], [0.0]], out_of_range="extrapolate")(1e200),
         ValueError,
         esc("`u` is too far outside the domain: the extrapolated cubic overflows float64"),
         id="spline-extrapolation-overflow",
     ),
     pytest.param(
-        lambda: HermiteSpline(TWO, [[0.0], [0.0]])(-1e200, extrapolate=True),
+        lambda: HermiteSpline(TWO, [[0.0], [0.0]])(-1e200, out_of_range="extrapolate"),
         ValueError,
         esc("`u` is too far outside the domain: the extrapolated cubic overflows float64"),
         id="spline-extrapolation-overflow-override",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(TWO, TWO, out_of_range="clamp", extrapolate=True),
+        TypeError,
+        esc(
+            "HermiteSpline() got `out_of_range` and the deprecated `extrapolate`: "
+            "give `out_of_range` only"
+        ),
+        id="deprecation-out-of-range-and-deprecated-extrapolate",
+    ),
+    pytest.param(
+        lambda: line2d().with_segments([[0.0, 0.0], [1.0, 0.0]], 0, 2, np.zeros((1, 2, 2))),
+        ValueError,
+        esc("`first` and `stop` must satisfy 0 <= first <= stop <= 1, got 0 and 2"),
+        id="spline-with-segments-range",
+    ),
+    pytest.param(
+        lambda: line2d().with_segments([[0.0, 0.0], [1.0, 0.0]], 0, 1, np.zeros((2, 2))),
+        ValueError,
+        esc(
+            "`tangents` must have shape (k, 2, 2) with k = 1 for 2 points of dimension 2, "
+            "got shape (2, 2) and points of dimension 2"
+        ),
+        id="spline-with-segments-tangents-shape",
     ),
     # -- tangents.py ----------------------------------------------------------------------------
     pytest.param(
@@ -937,13 +1007,13 @@ CASES = [
         lambda: table2d().closest_distance([0.0, 0.0], window=1.0),
         ValueError,
         esc("`window` needs `near`: the distance to search around"),
-        id="arclength-window-without-near",
+        id="arclength_queries-window-without-near",
     ),
     pytest.param(
         lambda: table2d().closest_point([0.0, 0.0], near=0.5, window=-1.0),
         ValueError,
         esc("`window` must be positive, got -1.0"),
-        id="arclength-negative-window",
+        id="arclength_queries-negative-window",
     ),
     pytest.param(
         lambda: closest_parameter(table2d(), [0.0, 0.0]),
@@ -958,34 +1028,40 @@ CASES = [
         id="closest-points-dimension",
     ),
     pytest.param(
-        lambda: closest_parameter(line2d(), [0.0, 0.0], windows=0.5),
+        lambda: closest_parameter(line2d(), [0.0, 0.0], ranges=0.5),
         ValueError,
-        esc("`windows` must have shape (..., 2) (low, high), got ()"),
-        id="closest-window-shape",
+        esc("`ranges` must have shape (..., 2) (low, high), got ()"),
+        id="closest-ranges-shape",
     ),
     pytest.param(
-        lambda: closest_parameter(line2d(), [[0.0, 0.0]] * 3, windows=[[0.0, 1.0]] * 2),
+        lambda: closest_parameter(line2d(), [[0.0, 0.0]] * 3, ranges=[[0.0, 1.0]] * 2),
         ValueError,
-        esc("`windows` of shape (2, 2) must broadcast against points of shape (3,)"),
-        id="closest-window-broadcast",
+        esc("`ranges` of shape (2, 2) must broadcast against points of shape (3,)"),
+        id="closest-ranges-broadcast",
     ),
     pytest.param(
-        lambda: closest_parameter(line2d(), [0.0, 0.0], windows=[1.0, 0.0]),
+        lambda: closest_parameter(line2d(), [0.0, 0.0], ranges=[1.0, 0.0]),
         ValueError,
-        esc("`windows` must have low <= high in every row"),
-        id="closest-window-reversed",
+        esc("`ranges` must have low <= high in every row"),
+        id="closest-ranges-reversed",
     ),
     pytest.param(
-        lambda: closest_parameter(loop3d().spline, [0.0, 0.0, 0.0], windows=[0.0, 99.0]),
+        lambda: closest_parameter(loop3d().spline, [0.0, 0.0, 0.0], ranges=[0.0, 99.0]),
         ValueError,
-        r"`windows` must span at most one lap \([0-9]+\) of this closed spline",
-        id="closest-window-beyond-a-lap",
+        r"`ranges` must span at most one lap \([0-9]+\) of this closed spline",
+        id="closest-ranges-beyond-a-lap",
+    ),
+    pytest.param(
+        lambda: closest_parameter(line2d(), [0.0, 0.0], [0.0, 1.0], windows=[0.0, 1.0]),
+        TypeError,
+        esc("closest_parameter() got `ranges` and the deprecated `windows`: give `ranges` only"),
+        id="closest-ranges-and-deprecated-windows",
     ),
     pytest.param(
         lambda: table2d().closest_distance([[0.0, 0.0]] * 3, near=[0.0, 1.0]),
         ValueError,
         esc("`near` of shape (2,) must broadcast against the points' shape (3,)"),
-        id="arclength-near-shape",
+        id="arclength_queries-near-shape",
     ),
     # -- follower.py -------------------------------------------------------------------------
     pytest.param(

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import math
+import pickle
 
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from scipy.interpolate import PchipInterpolator
 
 from hermite import (
     ArcLengthTable,
@@ -204,14 +206,82 @@ def test_profile_arrives_at_every_key_at_its_time(easing):
     assert np.all(d <= 9.0 + 1e-12)
     # the speed is the derivative of the distance (away from keys, where "linear" has a kink)
     away = np.min(np.abs(t[:, None] - np.array(times)), axis=1) > 0.011
-    np.testing.assert_allclose(profile.speed(t[away]), np.gradient(d, t)[away], atol=0.05)
+    np.testing.assert_allclose(profile(t[away], nu=1), np.gradient(d, t)[away], atol=0.05)
     if easing != "linear":
-        assert profile.speed(0.0) == 0.0
-        assert profile.speed(4.0) == pytest.approx(0.0, abs=1e-12)
+        assert profile(0.0, nu=1) == 0.0
+        assert profile(4.0, nu=1) == pytest.approx(0.0, abs=1e-12)
     if easing == "smoothstep":
-        np.testing.assert_allclose(profile.speed(times), 0.0, atol=1e-12)
+        np.testing.assert_allclose(profile(times, nu=1), 0.0, atol=1e-12)
     if easing == "smooth":
-        assert profile.speed(1.0) > 0.5  # passes the middle keys without stopping
+        assert profile(1.0, nu=1) > 0.5  # passes the middle keys without stopping
+
+
+PROFILE_TIMES = np.array([0.0, 1.0, 2.5, 4.0])
+PROFILE_DISTANCES = np.array([0.0, 3.0, 4.0, 9.0])
+
+
+def closed_form_acceleration(easing, t):
+    """d2/dt2 of the profile inside the keys, written out per easing from its definition."""
+    j = np.clip(np.searchsorted(PROFILE_TIMES, t, side="right") - 1, 0, PROFILE_TIMES.size - 2)
+    t0, h = PROFILE_TIMES[j], np.diff(PROFILE_TIMES)[j]
+    p0, p1 = PROFILE_DISTANCES[j], PROFILE_DISTANCES[j + 1]
+    x = (t - t0) / h
+    if easing == "linear":  # p0 + (p1 - p0) x: no acceleration
+        return np.zeros_like(t)
+    if easing == "smoothstep":  # p0 + (p1 - p0)(3x^2 - 2x^3), x'' = 0, x' = 1/h
+        return (p1 - p0) * (6.0 - 12.0 * x) / h**2
+    # smooth: the Hermite cubic on the PCHIP slopes, at rest at both ends; its second
+    # derivative from h00'' = 12x - 6, h10'' = 6x - 4, h01'' = 6 - 12x, h11'' = 6x - 2
+    slopes = PchipInterpolator(PROFILE_TIMES, PROFILE_DISTANCES).derivative()(PROFILE_TIMES)
+    slopes[[0, -1]] = 0.0
+    m0, m1 = slopes[j], slopes[j + 1]
+    return (
+        (12 * x - 6) * p0 + (6 * x - 4) * h * m0 + (6 - 12 * x) * p1 + (6 * x - 2) * h * m1
+    ) / h**2
+
+
+@pytest.mark.parametrize("easing", ["smooth", "smoothstep", "linear"])
+def test_profile_acceleration_is_the_closed_form_and_the_derivative_of_the_speed(easing):
+    profile = DistanceProfile(PROFILE_TIMES, PROFILE_DISTANCES, easing=easing)
+    t = np.linspace(-1.0, 5.0, 1201)
+    inside = (t >= 0.0) & (t <= 4.0)
+    acceleration = profile(t, nu=2)
+    assert acceleration.shape == t.shape
+    # the closed form: linear in t between keys, O(10) coefficients, a few roundings
+    np.testing.assert_allclose(
+        acceleration[inside], closed_form_acceleration(easing, t[inside]), rtol=0, atol=1e-12
+    )
+    np.testing.assert_array_equal(acceleration[~inside], 0.0)  # at rest outside the keys
+    # a central difference of the speed, away from the keys (where the acceleration jumps):
+    # the speed is at most quadratic between keys, so the difference is exact but for
+    # rounding, about eps |speed| / h ~ 1e-11
+    h = 1e-4
+    away = np.min(np.abs(t[:, None] - PROFILE_TIMES), axis=1) > 2 * h
+    away &= inside
+    central = (profile(t[away] + h, nu=1) - profile(t[away] - h, nu=1)) / (2 * h)
+    np.testing.assert_allclose(acceleration[away], central, rtol=0, atol=1e-9)
+    # at a key, the limit from the interval after it (before it, at the last key); the jerk
+    # is below 100 here, so 1e-9 away the acceleration moves by less than 1e-7
+    for key in PROFILE_TIMES[:-1]:
+        assert profile(key, nu=2) == pytest.approx(profile(key + 1e-9, nu=2), abs=1e-6)
+    last = PROFILE_TIMES[-1]
+    assert profile(last, nu=2) == pytest.approx(profile(last - 1e-9, nu=2), abs=1e-6)
+
+
+def test_profile_derivative_orders_and_shapes():
+    profile = DistanceProfile(PROFILE_TIMES, PROFILE_DISTANCES, easing="smoothstep")
+    t = np.array([[0.25, 1.0], [3.0, 7.0]])
+    for nu in (0, 1, 2):
+        assert profile(t, nu=nu).shape == (2, 2)
+        assert np.shape(profile(0.5, nu=nu)) == ()
+    np.testing.assert_array_equal(profile(t, nu=0), profile(t))
+    # smoothstep by hand on [0, 1]: 3 x^2 - 2 x^3 of 3, at x = 1/4: 3 (3/16 - 2/64) = 15/32
+    assert profile(0.25) == pytest.approx(3 * (3 / 16 - 2 / 64), abs=1e-15)
+    assert profile(0.25, nu=1) == pytest.approx(3 * 6 * 0.25 * 0.75, abs=1e-15)
+    assert profile(0.25, nu=2) == pytest.approx(3 * (6 - 12 * 0.25), abs=1e-15)
+    for nu, error in ((3, ValueError), (-1, ValueError), (1.0, TypeError), (True, TypeError)):
+        with pytest.raises(error, match="`nu`"):
+            profile(0.5, nu=nu)
 
 
 def test_follower_on_a_profile_reaches_places_at_times():
@@ -332,3 +402,34 @@ def test_huge_steps_reduce_exactly(mode):
     assert 0.0 <= follower.distance <= length
     assert abs(Fraction(follower.distance) - exact) <= 2 * Fraction(float(np.spacing(length)))
     assert (follower.velocity < 0.0) == (mode == "ping_pong" and phase > Fraction(length))
+
+
+# -- deprecated spellings (until hermite 0.3) ------------------------------------------------
+
+
+@pytest.mark.parametrize("easing", ["smooth", "smoothstep", "linear"])
+def test_profile_speed_is_deprecated_and_answers_as_nu_1(easing):
+    profile = DistanceProfile(PROFILE_TIMES, PROFILE_DISTANCES, easing=easing)
+    t = np.linspace(-1.0, 5.0, 61)
+    with pytest.warns(DeprecationWarning, match=r"DistanceProfile\.speed\(time\)") as caught:
+        old = profile.speed(t)
+    assert caught[0].filename == __file__
+    np.testing.assert_array_equal(old, profile(t, nu=1))
+
+
+def test_profile_easing_by_position_is_deprecated():
+    with pytest.warns(DeprecationWarning, match="passing easing to DistanceProfile by position"):
+        old = DistanceProfile(PROFILE_TIMES, PROFILE_DISTANCES, "linear")
+    new = DistanceProfile(PROFILE_TIMES, PROFILE_DISTANCES, easing="linear")
+    assert repr(old) == repr(new)
+    t = np.linspace(-1.0, 5.0, 61)
+    for nu in (0, 1, 2):
+        np.testing.assert_array_equal(old(t, nu=nu), new(t, nu=nu))
+
+
+def test_profile_pickles_without_a_warning():
+    profile = DistanceProfile(PROFILE_TIMES, PROFILE_DISTANCES, easing="smoothstep")
+    copy = pickle.loads(pickle.dumps(profile))  # warnings are errors here
+    assert repr(copy) == repr(profile)
+    t = np.linspace(-1.0, 5.0, 61)
+    np.testing.assert_array_equal(copy(t, nu=2), profile(t, nu=2))

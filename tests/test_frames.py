@@ -433,7 +433,7 @@ def test_carried_frenet_frames_are_as_accurate(name):
     # their angle instead (see test_rotation_minimizing_frames_match_the_ode_within_max_error)
     frames = FrameTable(table_of(name), mode="frenet", curvature_threshold=1e9)
     np.testing.assert_array_equal(
-        frames._node_distances, frames_of(name, "up_vector")._node_distances
+        frames.node_distances, frames_of(name, "up_vector").node_distances
     )
     assert frames.max_error == frames_of(name, "up_vector").max_error <= RMF_TOL
     assert np.abs(ode_errors(frames, name)).max() <= frames.max_error + REFERENCE_ERROR
@@ -443,10 +443,10 @@ def test_carried_frenet_frames_are_as_accurate(name):
 def test_the_node_modes_place_the_same_nodes(name):
     # Frenet and up-vector frames (carried by double reflection where their rule fails) share
     # nodes; rotation-minimizing frames have pieces of an integrated angle and no nodes
-    nodes = frames_of(name, "up_vector")._node_distances
+    nodes = frames_of(name, "up_vector").node_distances
     assert nodes.size > 0
-    assert frames_of(name)._node_distances.size == 0
-    np.testing.assert_array_equal(frames_of(name, "frenet")._node_distances, nodes)
+    assert frames_of(name).node_distances.size == 0
+    np.testing.assert_array_equal(frames_of(name, "frenet").node_distances, nodes)
     assert frames_of(name, "frenet").max_error == frames_of(name, "up_vector").max_error
 
 
@@ -457,15 +457,15 @@ def test_max_turn_adds_nodes_where_the_tangent_turns():
     carried = {"mode": "frenet", "curvature_threshold": 1e9}
     default = FrameTable(table, **carried)
     np.testing.assert_array_equal(
-        FrameTable(table, max_turn=None, **carried)._node_distances, default._node_distances
+        FrameTable(table, max_turn=None, **carried).node_distances, default.node_distances
     )
     np.testing.assert_array_equal(
         FrameTable(table, max_turn=0.002).orientation_by_distance(queries(table)),
         frames_of("walk5").orientation_by_distance(queries(table)),
     )
     capped = FrameTable(table, max_turn=0.002, **carried)
-    nodes = capped._node_distances
-    assert nodes.size > 2 * default._node_distances.size
+    nodes = capped.node_distances
+    assert nodes.size > 2 * default.node_distances.size
     # each interval of the table gets at least its turn / max_turn steps; the probes that
     # measure the turn fall short of it by a relative 1e-5 at most
     turns, _ = tangent_turns(table, knots(table), sub=400)

@@ -345,6 +345,10 @@ def distance_queries(length: float, knots: np.ndarray) -> st.SearchStrategy[np.n
 
 
 flags = st.one_of(st.booleans(), st.sampled_from((None, 0, 1, np.bool_(True), "yes", 2.5)))
+# no bools: a bool in a call's third place is the deprecated positional `extrapolate`
+spline_out_of_range = st.sampled_from(
+    ("error", "clamp", "extrapolate", None, "wrap", "Clamp", "", 0, 2.5, ["clamp"])
+)
 derivative_orders = st.one_of(
     st.integers(-2, 5), st.sampled_from((True, 1.0, None, "1", np.int64(1), np.uint8(2), 1.5))
 )
@@ -392,13 +396,13 @@ def spline_arguments(draw: st.DrawFn) -> tuple[object, object, object, object]:
     shape = draw(st.sampled_from(((n, dim), (n_segments, 2, dim), (n + 1, dim), (n, 2, dim))))
     tangents = draw(float_array(shape, st.one_of(st.sampled_from(SPECIAL), st.floats(-3, 3))))
     return (draw(hostile(st.just(points))), draw(hostile(st.just(tangents))), closed,
-            draw(flags))  # fmt: skip
+            draw(spline_out_of_range))  # fmt: skip
 
 
 @given(arguments=spline_arguments())
 def test_fuzz_spline_constructor(arguments):
-    points, tangents, closed, extrapolate = arguments
-    spline = check_call(HermiteSpline, points, tangents, closed=closed, extrapolate=extrapolate)
+    points, tangents, closed, out_of_range = arguments
+    spline = check_call(HermiteSpline, points, tangents, closed=closed, out_of_range=out_of_range)
     if spline is not None:
         n, dim = np.shape(np.asarray(points))
         assert spline.dim == dim
@@ -416,10 +420,10 @@ def test_fuzz_spline_constructor(arguments):
         )
     ),
     nu=derivative_orders,
-    extrapolate=flags,
+    out_of_range=spline_out_of_range,
 )
-def test_fuzz_spline_call(spline, u, nu, extrapolate):
-    values = check_call(spline, u, nu=nu, extrapolate=extrapolate)
+def test_fuzz_spline_call(spline, u, nu, out_of_range):
+    values = check_call(spline, u, nu=nu, out_of_range=out_of_range)
     if values is not None:
         assert values.shape == (*np.shape(np.asarray(u)), spline.dim)
 
@@ -447,10 +451,12 @@ def test_fuzz_spline_conversions(spline):
         )
     ),
     closed=flags,
-    extrapolate=flags,
+    out_of_range=spline_out_of_range,
 )
-def test_fuzz_from_bezier(control, closed, extrapolate):
-    spline = check_call(HermiteSpline.from_bezier, control, closed=closed, extrapolate=extrapolate)
+def test_fuzz_from_bezier(control, closed, out_of_range):
+    spline = check_call(
+        HermiteSpline.from_bezier, control, closed=closed, out_of_range=out_of_range
+    )
     if spline is not None:
         assert spline.n_segments == np.shape(np.asarray(control))[0]
 
@@ -643,10 +649,10 @@ def test_fuzz_closest_parameter(spline, data):
     dim = spline.dim if isinstance(spline, HermiteSpline) else 2
     k = data.draw(st.integers(0, 4), label="k")
     points = data.draw(hostile(float_array((k, dim))), label="points")
-    windows = data.draw(
-        st.one_of(st.none(), hostile(float_array((k, 2), st.floats(-3, 12)))), label="windows"
+    ranges = data.draw(
+        st.one_of(st.none(), hostile(float_array((k, 2), st.floats(-3, 12)))), label="ranges"
     )
-    u = check_call(closest_parameter, spline, points, windows)
+    u = check_call(closest_parameter, spline, points, ranges)
     if u is not None:
         assert u.shape == np.shape(np.asarray(points))[:-1]
         assert np.all((u >= 0.0) & (u <= spline.n_segments))
@@ -702,7 +708,8 @@ def test_fuzz_distance_profile(data):
         return
     time = data.draw(hostile(float_array((3,))), label="time")
     check_call(profile, time)
-    check_call(profile.speed, time)
+    check_call(profile, time, nu=1)
+    check_call(profile, time, nu=data.draw(derivative_orders, label="nu"))
 
 
 @settings(max_examples=40)
@@ -1026,8 +1033,8 @@ def test_basis_accepts_any_real_t(t):
 
 @pytest.mark.parametrize("u", [1e103, -1e200])
 def test_extrapolated_spline_stays_finite(u):
-    """extrapolate=True with a huge u returns +-inf silently instead of a value or ValueError."""
-    spline = HermiteSpline([[0.0], [1.0]], [[0.0], [0.0]], extrapolate=True)
+    """out_of_range="extrapolate" with a huge u returns +-inf silently instead of a ValueError."""
+    spline = HermiteSpline([[0.0], [1.0]], [[0.0], [0.0]], out_of_range="extrapolate")
     check_call(spline, u)
 
 
@@ -1054,23 +1061,23 @@ LINE = ([[0.0], [1.0]], [[0.0], [0.0]])
     ("fn", "args", "flag"),
     [
         (HermiteSpline, LINE, "closed"),
-        (HermiteSpline, LINE, "extrapolate"),
-        (HermiteSpline(*LINE), (0.5,), "extrapolate"),
+        (HermiteSpline, LINE, "out_of_range"),
+        (HermiteSpline(*LINE), (0.5,), "out_of_range"),
         (HermiteSpline.from_bezier, ([[[0.0], [1.0], [2.0], [3.0]]],), "closed"),
         (catmull_rom, LINE[:1], "closed"),
         (kochanek_bartels, LINE[:1], "closed"),
     ],
     ids=[
         "spline-closed",
-        "spline-extrapolate",
-        "call-extrapolate",
+        "spline-out_of_range",
+        "call-out_of_range",
         "from_bezier",
         "catmull_rom",
         "kochanek_bartels",
     ],
 )
 def test_array_flags_are_rejected_by_name(fn, args, flag):
-    """closed/extrapolate given an array: numpy's 'truth value ... ambiguous' names no argument."""
+    """closed/out_of_range given an array: numpy's 'truth value ... ambiguous' names no argument."""
     check_call(fn, *args, **{flag: np.array([True, False])})
 
 

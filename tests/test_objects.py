@@ -46,7 +46,7 @@ def test_spline_equality_sees_every_field():
     moved = points.copy()
     moved[2, 1] += 1e-12
     assert HermiteSpline(moved, tangents) != spline
-    assert HermiteSpline(points, tangents, extrapolate=True) != spline
+    assert HermiteSpline(points, tangents, out_of_range="extrapolate") != spline
     assert spline != "a spline"
 
 

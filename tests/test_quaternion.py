@@ -22,6 +22,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from scipy.special import ndtri
 
 from hermite import quaternion as quat
+from hermite._frame_math import matrix_quaternions
 from strategies import float_arrays
 
 EPS = np.finfo(np.float64).eps
@@ -517,6 +518,44 @@ def test_from_matrix_examples_and_stack():
     got = quat.from_matrix(quat.to_matrix(q))
     assert got.shape == (2, 3, 4)
     assert_same_rotation(got, q)
+
+
+def test_from_matrix_is_the_shared_conversion_for_any_leading_shape():
+    # one implementation of the conversion: from_matrix only checks and reshapes around it
+    rng = np.random.default_rng(6)
+    q = random_unit_quaternions(rng, (2, 3, 2))
+    m = quat.to_matrix(q)
+    got = quat.from_matrix(m)
+    assert got.shape == (2, 3, 2, 4)
+    np.testing.assert_array_equal(got.reshape(-1, 4), matrix_quaternions(m.reshape(-1, 3, 3)))
+    assert quat.from_matrix(np.empty((0, 3, 3))).shape == (0, 4)
+    assert quat.from_matrix(np.empty((2, 0, 3, 3))).shape == (2, 0, 4)
+    # the canonical sign on ties (w = 0): the first nonzero of x, y, z positive
+    half_turns = [
+        np.diag([1.0, -1.0, -1.0]),
+        np.diag([-1.0, 1.0, -1.0]),
+        np.diag([-1.0, -1.0, 1.0]),
+    ]
+    np.testing.assert_array_equal(quat.from_matrix(np.stack(half_turns)), [QI, QJ, QK])
+    about_x_minus_y = quat.to_matrix([0.0, np.sqrt(0.5), -np.sqrt(0.5), 0.0])
+    got = quat.from_matrix(about_x_minus_y)
+    assert got[0] == 0.0
+    assert got[1] > 0.0
+    assert got[2] < 0.0
+    np.testing.assert_array_equal(quat.canonical(got), got)
+
+
+def test_rotation_matrix_to_quaternion_is_deprecated_and_answers_as_from_matrix():
+    rng = np.random.default_rng(7)
+    m = quat.to_matrix(random_unit_quaternions(rng, (4, 5)))
+    with pytest.warns(DeprecationWarning, match=r"rotation_matrix_to_quaternion\(m\)") as caught:
+        old = quat.rotation_matrix_to_quaternion(m)
+    assert caught[0].filename == __file__
+    np.testing.assert_array_equal(old, quat.from_matrix(m))
+    # still without from_matrix's checks, as before: a scaled rotation is not refused
+    with pytest.warns(DeprecationWarning, match="rotation_matrix_to_quaternion"):
+        unchecked = quat.rotation_matrix_to_quaternion(2.0 * np.eye(3))
+    np.testing.assert_array_equal(unchecked, ONE)
 
 
 @pytest.mark.parametrize(

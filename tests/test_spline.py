@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import pickle
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -310,7 +313,7 @@ def test_open_spline_rejects_parameters_outside_domain(u):
     with pytest.raises(ValueError, match="`u`"):
         spline(u)
     with pytest.raises(ValueError, match="`u`"):
-        spline(u, nu=2, extrapolate=False)
+        spline(u, nu=2, out_of_range="error")
 
 
 def test_domain_ends_are_accepted():
@@ -318,14 +321,14 @@ def test_domain_ends_are_accepted():
     spline = HermiteSpline(rng.normal(size=(4, 2)), rng.normal(size=(4, 2)))
     assert spline(0.0).shape == (2,)
     assert spline(3.0).shape == (2,)
-    assert not spline.extrapolate
+    assert spline.out_of_range == "error"
 
 
 @given(st.data())
 def test_extrapolation_continues_end_cubics(data):
     points, tangents = data.draw(spline_data(min_points=3))
-    spline = HermiteSpline(points, tangents, extrapolate=True)
-    assert spline.extrapolate
+    spline = HermiteSpline(points, tangents, out_of_range="extrapolate")
+    assert spline.out_of_range == "extrapolate"
     n_segments = spline.n_segments
     before = np.array([-2.0, -0.75, -0.125])
     after = n_segments + np.array([0.125, 1.0, 2.5])
@@ -341,9 +344,9 @@ def test_extrapolation_continues_end_cubics(data):
         np.testing.assert_allclose(spline(after, nu=nu), expected, rtol=0, atol=tol)
     # The per-call override works both ways.
     plain = HermiteSpline(points, tangents)
-    np.testing.assert_array_equal(plain(after, extrapolate=True), spline(after))
+    np.testing.assert_array_equal(plain(after, out_of_range="extrapolate"), spline(after))
     with pytest.raises(ValueError, match="`u`"):
-        spline(after, extrapolate=False)
+        spline(after, out_of_range="error")
 
 
 @pytest.mark.parametrize("u", [1e6, 1e15, 1e19, 1e20, 1e300])
@@ -354,7 +357,7 @@ def test_extrapolation_far_beyond_the_ends(u):
     # Far outside, the end cubics are still the ones continued ("any real value").
     points = np.array([[0.0], [1.0], [2.0]])
     tangents = np.array([[[1.0], [1.0]], [[3.0], [3.0]]])
-    spline = HermiteSpline(points, tangents, extrapolate=True)
+    spline = HermiteSpline(points, tangents, out_of_range="extrapolate")
     np.testing.assert_allclose(spline(-u), [-u], rtol=1e-12)
     if u < 1e100:  # beyond that the last cubic overflows float64 (in the library and here)
         t = u - 1.0
@@ -375,6 +378,100 @@ def test_closed_spline_wraps_huge_parameters_onto_the_curve(u):
     value = spline(u)
     assert np.all(value >= control.min(axis=0) - 1e-12)
     assert np.all(value <= control.max(axis=0) + 1e-12)
+
+
+# -- clamping and the out_of_range option ----------------------------------------------------
+
+
+@given(st.booleans(), st.data())
+def test_clamp_evaluates_at_the_nearest_end(broken, data):
+    points, tangents = data.draw(spline_data(min_points=2, per_segment=broken))
+    spline = HermiteSpline(points, tangents, out_of_range="clamp")
+    n = spline.n_segments
+    before = np.array([-1e300, -2.5, -1e-300, -0.0])
+    after = n + np.array([1e-12, 0.5, 7.0, 1e300])
+    inside = grid(n)
+    reference = HermiteSpline(points, tangents)  # "error": the same curve on the domain
+    for nu in range(4):
+        # values and derivatives at the clipped parameter, exactly
+        np.testing.assert_array_equal(spline(before, nu=nu), np.tile(spline(0.0, nu=nu), (4, 1)))
+        np.testing.assert_array_equal(
+            spline(after, nu=nu), np.tile(spline(float(n), nu=nu), (4, 1))
+        )
+        np.testing.assert_array_equal(spline(inside, nu=nu), reference(inside, nu=nu))
+        np.testing.assert_array_equal(
+            reference(after, nu=nu, out_of_range="clamp"), spline(after, nu=nu)
+        )
+
+
+def test_clamp_by_hand():
+    # x = u on one segment (P0 = 0, P1 = 1, T = 1): clamped x is min(max(u, 0), 1), x' = 1
+    spline = HermiteSpline([[0.0], [1.0]], [[1.0], [1.0]], out_of_range="clamp")
+    u = np.array([[-3.0, 0.25], [1.0, 4.5]])
+    u_copy = u.copy()
+    np.testing.assert_array_equal(spline(u)[..., 0], [[0.0, 0.25], [1.0, 1.0]])
+    np.testing.assert_array_equal(spline(u, nu=1)[..., 0], np.ones((2, 2)))
+    np.testing.assert_array_equal(spline(u, nu=2)[..., 0], np.zeros((2, 2)))
+    np.testing.assert_array_equal(u, u_copy)  # the caller's parameters are not clipped
+    np.testing.assert_array_equal(spline(-3.0, out_of_range="extrapolate"), [-3.0])
+    with pytest.raises(ValueError, match=r"`u` must lie in \[0, 1\] .* got -3\.0"):
+        spline(u, out_of_range="error")
+
+
+@pytest.mark.parametrize("mode", ["error", "clamp", "extrapolate"])
+def test_closed_splines_wrap_whatever_out_of_range_says(mode):
+    rng = np.random.default_rng(11)
+    points, tangents = rng.normal(size=(4, 2)), rng.normal(size=(4, 2))
+    wrapping = HermiteSpline(points, tangents, closed=True)
+    spline = HermiteSpline(points, tangents, closed=True, out_of_range=mode)
+    assert spline.out_of_range == mode
+    u = np.array([-9.375, -0.5, 4.25, 13.5])  # dyadic: wrapping is exact
+    for nu in range(4):
+        np.testing.assert_array_equal(spline(u, nu=nu), wrapping(u, nu=nu))
+        np.testing.assert_array_equal(spline(u, nu=nu), spline(u % 4.0, nu=nu))
+        for override in ("error", "clamp", "extrapolate"):
+            np.testing.assert_array_equal(
+                spline(u, nu=nu, out_of_range=override), wrapping(u, nu=nu)
+            )
+
+
+@pytest.mark.parametrize("mode", [None, "wrap", "Clamp", 0, ["clamp"]])
+def test_bad_out_of_range_is_refused_by_name(mode):
+    points, tangents = [[0.0], [1.0]], np.ones((2, 1))  # x = u
+    if mode is not None:  # None is the call's "keep the spline's policy"
+        with pytest.raises(ValueError, match="`out_of_range` must be one of"):
+            HermiteSpline(points, tangents, out_of_range=mode)
+        with pytest.raises(ValueError, match="`out_of_range` must be one of"):
+            HermiteSpline(points, tangents)(0.5, out_of_range=mode)
+    else:
+        with pytest.raises(ValueError, match="`out_of_range` must be one of"):
+            HermiteSpline(points, tangents, out_of_range=mode)
+        np.testing.assert_array_equal(
+            HermiteSpline(points, tangents)(0.5, out_of_range=mode), [0.5]
+        )
+
+
+@pytest.mark.parametrize("mode", ["error", "clamp", "extrapolate"])
+def test_out_of_range_is_kept_by_copies_and_value_semantics(mode):
+    rng = np.random.default_rng(12)
+    points, tangents = rng.normal(size=(4, 2)), rng.normal(size=(4, 2))
+    spline = HermiteSpline(points, tangents, out_of_range=mode)
+    others = [
+        HermiteSpline(points, tangents, out_of_range=m) for m in ("error", "clamp", "extrapolate")
+    ]
+    assert [spline == other for other in others] == [
+        m == mode for m in ("error", "clamp", "extrapolate")
+    ]
+    copy = pickle.loads(pickle.dumps(spline))  # loads without a DeprecationWarning
+    assert copy == spline
+    assert hash(copy) == hash(spline)
+    assert copy.out_of_range == mode
+    assert spline.derived(("mode",), lambda twin: twin.out_of_range) == mode
+    edited = spline.with_segments(points, 1, 2, spline.segment_tangents[1:2])
+    assert edited.out_of_range == mode
+    assert edited == spline
+    assert ("out_of_range" in repr(spline)) == (mode != "error")
+    assert HermiteSpline.from_bezier(spline.to_bezier(), out_of_range=mode).out_of_range == mode
 
 
 # -- Bezier ----------------------------------------------------------------------------------
@@ -418,7 +515,9 @@ def test_from_bezier_closed_and_flags():
     t = np.linspace(0, 1, 5)
     np.testing.assert_allclose(spline(t), bernstein(control[0], t), atol=1e-14)
     np.testing.assert_allclose(spline(1 + t), bernstein(control[1], t), atol=1e-14)
-    assert HermiteSpline.from_bezier(control[:1], extrapolate=True).extrapolate
+    assert HermiteSpline.from_bezier(control[:1]).out_of_range == "error"
+    for mode in ("error", "clamp", "extrapolate"):
+        assert HermiteSpline.from_bezier(control[:1], out_of_range=mode).out_of_range == mode
 
 
 @given(st.booleans(), st.booleans(), st.data())
@@ -526,9 +625,11 @@ def test_ppoly_extrapolation_modes():
     rng = np.random.default_rng(3)
     points, tangents = rng.normal(size=(3, 2)), rng.normal(size=(3, 2))
     assert np.isnan(HermiteSpline(points, tangents).to_ppoly()(2.5)).all()
-    extrapolating = HermiteSpline(points, tangents, extrapolate=True)
+    extrapolating = HermiteSpline(points, tangents, out_of_range="extrapolate")
     u = np.array([-1.5, 2.5, 4.0])
     np.testing.assert_allclose(extrapolating.to_ppoly()(u), extrapolating(u), atol=1e-12)
+    # scipy cannot clamp: a clamping spline's PPoly gives NaN outside, as an erroring one's
+    assert np.isnan(HermiteSpline(points, tangents, out_of_range="clamp").to_ppoly()(u)).all()
     assert HermiteSpline(points, tangents, closed=True).to_ppoly().extrapolate == "periodic"
 
 
@@ -665,6 +766,112 @@ def test_call_bad_nu(nu):
 )  # fmt: skip
 @pytest.mark.parametrize("closed", [False, True])
 def test_call_bad_u(u, error, closed):
-    spline = HermiteSpline(np.zeros((2, 1)), np.ones((2, 1)), closed=closed, extrapolate=True)
-    with pytest.raises(error, match="`u`"):
-        spline(u)
+    for mode in ("error", "clamp", "extrapolate"):
+        spline = HermiteSpline(np.zeros((2, 1)), np.ones((2, 1)), closed=closed, out_of_range=mode)
+        with pytest.raises(error, match="`u`"):
+            spline(u)
+
+
+# -- deprecated spellings (until hermite 0.3) ------------------------------------------------
+
+
+def deprecated_line():
+    rng = np.random.default_rng(13)
+    return rng.normal(size=(4, 2)), rng.normal(size=(4, 2))
+
+
+@pytest.mark.parametrize(("flag", "mode"), [(True, "extrapolate"), (False, "error")])
+def test_constructor_extrapolate_keyword_is_deprecated(flag, mode):
+    points, tangents = deprecated_line()
+    with pytest.warns(
+        DeprecationWarning, match=r"HermiteSpline\(extrapolate=.*out_of_range="
+    ) as caught:
+        old = HermiteSpline(points, tangents, extrapolate=flag)
+    assert caught[0].filename == __file__  # the warning points at the caller's line
+    new = HermiteSpline(points, tangents, out_of_range=mode)
+    assert old == new
+    assert old.out_of_range == mode
+    u = np.array([-0.5, 1.5, 3.0])
+    if flag:
+        np.testing.assert_array_equal(old(u), new(u))
+    np.testing.assert_array_equal(old(u[1:]), new(u[1:]))
+
+
+def test_constructor_options_by_position_are_deprecated():
+    points, tangents = deprecated_line()
+    with pytest.warns(DeprecationWarning, match="passing closed to HermiteSpline by position"):
+        closed = HermiteSpline(points, tangents, True)
+    assert closed == HermiteSpline(points, tangents, closed=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        old = HermiteSpline(points, tangents, False, True)
+    messages = [str(w.message) for w in caught]
+    assert all(w.category is DeprecationWarning for w in caught)
+    assert any("passing closed, extrapolate to HermiteSpline by position" in m for m in messages)
+    assert any("HermiteSpline(extrapolate=True)" in m for m in messages)
+    assert old == HermiteSpline(points, tangents, out_of_range="extrapolate")
+
+
+def test_constructor_refuses_out_of_range_and_extrapolate_together():
+    points, tangents = deprecated_line()
+    for mode in ("error", "clamp", "extrapolate"):  # an explicit "error" counts as given
+        with pytest.raises(TypeError, match="got `out_of_range` and the deprecated `extrapolate`"):
+            HermiteSpline(points, tangents, out_of_range=mode, extrapolate=True)
+    with pytest.raises(TypeError, match="`extrapolate` must be True or False, got 'yes'"):
+        HermiteSpline(points, tangents, extrapolate="yes")
+
+
+def test_extrapolate_property_is_deprecated():
+    points, tangents = deprecated_line()
+    for mode in ("error", "clamp", "extrapolate"):
+        spline = HermiteSpline(points, tangents, out_of_range=mode)
+        with pytest.warns(DeprecationWarning, match=r"HermiteSpline\.extrapolate is deprecated"):
+            flag = spline.extrapolate
+        assert flag is (mode == "extrapolate")
+
+
+@pytest.mark.parametrize(("flag", "mode"), [(True, "extrapolate"), (False, "error")])
+def test_call_extrapolate_keyword_is_deprecated(flag, mode):
+    points, tangents = deprecated_line()
+    spline = HermiteSpline(points, tangents, out_of_range="clamp")
+    u = np.array([-0.5, 1.5, 3.5]) if flag else np.array([0.5, 1.5])
+    for nu in range(4):
+        with pytest.warns(DeprecationWarning, match=r"spline\(extrapolate=") as caught:
+            old = spline(u, nu=nu, extrapolate=flag)
+        assert caught[0].filename == __file__
+        np.testing.assert_array_equal(old, spline(u, nu=nu, out_of_range=mode))
+    if not flag:
+        with (
+            pytest.warns(DeprecationWarning, match=r"spline\(extrapolate=False\)"),
+            pytest.raises(ValueError, match="`u` must lie"),
+        ):
+            spline(3.5, extrapolate=False)
+    with pytest.raises(TypeError, match="got `out_of_range` and the deprecated `extrapolate`"):
+        spline(u, out_of_range=mode, extrapolate=flag)
+
+
+@pytest.mark.parametrize(("flag", "mode"), [(True, "extrapolate"), (False, "error")])
+def test_call_extrapolate_by_position_is_deprecated(flag, mode):
+    points, tangents = deprecated_line()
+    spline = HermiteSpline(points, tangents, out_of_range="clamp")
+    u = np.array([-0.5, 1.5, 3.5]) if flag else np.array([0.5, 1.5])
+    with pytest.warns(DeprecationWarning, match=rf"spline\(extrapolate={flag}\)") as caught:
+        old = spline(u, 1, flag)  # the 0.1 signature: spline(u, nu, extrapolate)
+    assert caught[0].filename == __file__
+    np.testing.assert_array_equal(old, spline(u, 1, out_of_range=mode))
+    with pytest.warns(DeprecationWarning, match=rf"spline\(extrapolate={flag}\)"):
+        assert spline(u, 0, np.bool_(flag)).shape == (u.size, 2)
+
+
+def test_from_bezier_extrapolate_and_positional_closed_are_deprecated():
+    control = HermiteSpline(*deprecated_line(), closed=True).to_bezier()
+    with pytest.warns(DeprecationWarning, match=r"from_bezier\(extrapolate=True\)") as caught:
+        old = HermiteSpline.from_bezier(control[:1], extrapolate=True)
+    assert caught[0].filename == __file__
+    assert old == HermiteSpline.from_bezier(control[:1], out_of_range="extrapolate")
+    positional = "passing closed to HermiteSpline.from_bezier by position"
+    with pytest.warns(DeprecationWarning, match=positional):
+        loop = HermiteSpline.from_bezier(control, True)
+    assert loop == HermiteSpline.from_bezier(control, closed=True)
+    with pytest.raises(TypeError, match="got `out_of_range` and the deprecated `extrapolate`"):
+        HermiteSpline.from_bezier(control[:1], out_of_range="clamp", extrapolate=False)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -423,13 +425,21 @@ def test_integer_points_and_inputs_untouched():
     np.testing.assert_array_equal(points, copy)
 
 
-def test_extrapolate_flag_is_passed_through():
+@pytest.mark.parametrize("mode", ["error", "clamp", "extrapolate"])
+def test_out_of_range_is_passed_through(mode):
     points = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
-    assert catmull_rom(points, extrapolate=True).extrapolate
-    assert kochanek_bartels(points, extrapolate=True).extrapolate
+    for build in (catmull_rom, kochanek_bartels):
+        spline = build(points, out_of_range=mode)
+        assert isinstance(spline, HermiteSpline)
+        assert spline.out_of_range == mode
+        assert spline == HermiteSpline(points, spline.segment_tangents, out_of_range=mode)
     with pytest.raises(ValueError, match="`u`"):
         catmull_rom(points)(2.5)
-    assert isinstance(catmull_rom(points), HermiteSpline)
+    assert catmull_rom(points).out_of_range == kochanek_bartels(points).out_of_range == "error"
+    with pytest.raises(ValueError, match="`out_of_range` must be one of"):
+        catmull_rom(points, out_of_range="wrap")
+    with pytest.raises(ValueError, match="`out_of_range` must be one of"):
+        kochanek_bartels(points, out_of_range=True)
 
 
 # -- validation ------------------------------------------------------------------------------
@@ -596,3 +606,64 @@ def test_kb_natural_and_clamped_ends(data):
 def test_kb_bad_per_point_parameters(name, value, error):
     with pytest.raises(error, match=f"`{name}`"):
         kochanek_bartels(POINTS, **{name: value})
+
+
+# -- deprecated spellings (until hermite 0.3) ------------------------------------------------
+
+DEPRECATED_POINTS = np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 1.0], [4.0, 4.0]])
+
+
+@pytest.mark.parametrize("build", [catmull_rom, kochanek_bartels])
+@pytest.mark.parametrize(("flag", "mode"), [(True, "extrapolate"), (False, "error")])
+def test_extrapolate_keyword_is_deprecated(build, flag, mode):
+    name = build.__name__
+    with pytest.warns(DeprecationWarning, match=rf"{name}\(extrapolate={flag}\)") as caught:
+        old = build(DEPRECATED_POINTS, extrapolate=flag)
+    assert caught[0].filename == __file__  # the warning points at the caller's line
+    new = build(DEPRECATED_POINTS, out_of_range=mode)
+    assert old == new
+    np.testing.assert_array_equal(old.coefficients, new.coefficients)
+    with pytest.raises(TypeError, match="got `out_of_range` and the deprecated `extrapolate`"):
+        build(DEPRECATED_POINTS, out_of_range=mode, extrapolate=flag)
+
+
+def test_catmull_rom_options_by_position_are_deprecated():
+    given = (0.0, 0.25, False, "clamped", [[1.0, 0.0], [0.0, 1.0]])
+    names = ("alpha", "tension", "closed", "end", "end_tangents")
+    new = catmull_rom(DEPRECATED_POINTS, **dict(zip(names, given, strict=True)))
+    with pytest.warns(DeprecationWarning, match="passing alpha to catmull_rom by position"):
+        assert catmull_rom(DEPRECATED_POINTS, 0.0) == catmull_rom(DEPRECATED_POINTS, alpha=0.0)
+    with pytest.warns(
+        DeprecationWarning,
+        match="passing alpha, tension, closed, end, end_tangents to catmull_rom by position",
+    ):
+        old = catmull_rom(DEPRECATED_POINTS, *given)
+    assert old == new
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        extrapolating = catmull_rom(DEPRECATED_POINTS, *given, True)
+    assert {w.category for w in caught} == {DeprecationWarning}
+    assert len(caught) == 2  # the positions, and extrapolate= itself
+    assert extrapolating == catmull_rom(
+        DEPRECATED_POINTS, **dict(zip(names, given, strict=True)), out_of_range="extrapolate"
+    )
+
+
+def test_kochanek_bartels_options_by_position_are_deprecated():
+    given = (0.5, [0.0, -1.0, 0.0, 0.0], 0.25, True)
+    names = ("tension", "continuity", "bias", "closed")
+    with pytest.warns(
+        DeprecationWarning,
+        match="passing tension, continuity, bias, closed to kochanek_bartels by position",
+    ):
+        old = kochanek_bartels(DEPRECATED_POINTS, *given)
+    assert old == kochanek_bartels(DEPRECATED_POINTS, **dict(zip(names, given, strict=True)))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        clamped = kochanek_bartels(
+            DEPRECATED_POINTS, 0.0, 0.0, 0.0, False, "clamped", [[1.0, 0.0], [0.0, 1.0]], False
+        )
+    assert {w.category for w in caught} == {DeprecationWarning}
+    assert clamped == kochanek_bartels(
+        DEPRECATED_POINTS, end="clamped", end_tangents=[[1.0, 0.0], [0.0, 1.0]]
+    )

@@ -9,7 +9,7 @@ from hermite import quaternion
 
 table = hermite.ArcLengthTable(demo_track())
 d = np.linspace(0.0, table.length, 1200)
-q = table.orientation_by_distance(d)  # (1200, 4), scalar-first, canonical sign (w >= 0)
+q = hermite.orientation_by_distance(table, d)  # (1200, 4), scalar-first, canonical sign (w >= 0)
 
 # The same rotations with the sign chosen continuous from one sample to the next.
 smooth = q.copy()

@@ -1,20 +1,29 @@
 """hermite: typed cubic Hermite splines for paths in games, animation and simulation.
 
-Layers, each importing only the ones before it:
+Layers, in order; every module imports only modules before it (``tests/test_layers.py``
+checks each import, also those inside functions):
 
+0. Foundations, private: validation, deprecations, a bounded cache, threads, the numba
+   ``kernel`` decorator, shared numeric constants (``_quadrature``), the arc-length table's
+   buffer layout (``_table_layout``), frame arithmetic (``_frame_math``) and small kernel
+   helpers (``_kernel_tools``).
 1. :mod:`hermite.basis`: the Hermite basis functions and their matrix form.
 2. :mod:`hermite.spline`: :class:`HermiteSpline`, piecewise cubics in any dimension.
 3. :mod:`hermite.tangents`: Catmull-Rom and Kochanek-Bartels tangent generation;
    :mod:`hermite.closest`: the parameter of the nearest point of a spline.
 4. :mod:`hermite.arclength`: :class:`ArcLengthTable` and :func:`sample_by_distance`.
-5. :mod:`hermite.quaternion` and :mod:`hermite.frames`: scalar-first quaternions and
-   orientation frames along 3D paths (:class:`FrameTable`).
+5. :mod:`hermite.quaternion`, :mod:`hermite.frames` and :mod:`hermite.orientation`:
+   scalar-first quaternions, orientation frames along 3D paths (:class:`FrameTable`), and
+   orientation by distance in one call (:func:`orientation_by_distance`).
 6. :mod:`hermite.follower`: :class:`Follower` and :class:`DistanceProfile`, objects moving
    along paths frame by frame; :mod:`hermite.edit`: :class:`EditablePath`, a Catmull-Rom path
    and its table that edits rebuild only locally.
+7. The programs behind ``python -m hermite`` (:mod:`hermite.car`, :mod:`hermite.demo`), which
+   need matplotlib.
 
-The programs behind ``python -m hermite`` (:mod:`hermite.demo`, :mod:`hermite.car`) sit on top
-and need matplotlib.
+Each layer's numba kernels are in ``_<layer>_kernels`` modules (``_arclength_build_kernels``
+for table builds, ``_rmf_kernels`` for rotation-minimizing frames), each with a plain NumPy
+twin of the same signatures in ``_<layer>_reference`` that only the tests import.
 """
 
 from hermite import _compat, quaternion
@@ -23,7 +32,8 @@ from hermite.basis import HERMITE_MATRIX, hermite_basis, hermite_matrix
 from hermite.closest import closest_parameter
 from hermite.edit import EditablePath
 from hermite.follower import DistanceProfile, Follower
-from hermite.frames import FrameTable, frame_table, orientation_by_distance, transform_by_distance
+from hermite.frames import FrameTable
+from hermite.orientation import frame_table, orientation_by_distance, transform_by_distance
 from hermite.spline import HermiteSpline
 from hermite.tangents import catmull_rom, kochanek_bartels
 

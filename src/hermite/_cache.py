@@ -19,7 +19,7 @@ from collections import OrderedDict
 from collections.abc import Callable, Hashable, Iterator
 from typing import Any, TypeVar, cast
 
-__all__ = ["MAX_DERIVED", "DerivedCache"]
+__all__ = ["MAX_DERIVED", "DerivedCache", "twin"]
 
 MAX_DERIVED = 8  # objects kept per owner; the least recently used goes first
 
@@ -72,3 +72,19 @@ class DerivedCache:
 
     def __len__(self) -> int:
         return len(self._entries)
+
+
+def twin(owner: T) -> T:
+    """An equal copy of ``owner`` sharing its slots' values, with an empty cache of its own.
+
+    ``owner`` is an immutable object with ``__slots__`` and its cache in the slot ``_memo``;
+    what is built on the twin and cached in the owner's memo does not refer back to the owner.
+    """
+    kind = type(owner)
+    copy = object.__new__(kind)
+    for klass in kind.__mro__:
+        for name in getattr(klass, "__slots__", ()):
+            if name not in ("__weakref__", "_memo"):
+                object.__setattr__(copy, name, getattr(owner, name))
+    object.__setattr__(copy, "_memo", DerivedCache())
+    return copy

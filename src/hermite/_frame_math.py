@@ -14,11 +14,19 @@ from hermite._validation import FloatArray
 __all__ = [
     "EPS",
     "FRENET",
+    "NODE_DISTANCE",
+    "NODE_NORMAL",
+    "NODE_POSITION",
+    "NODE_TANGENT",
+    "NODE_WIDTH",
     "PARALLEL",
     "RMF_HELPER_LIMIT",
     "RMF_MAX_DEPTH",
     "RMF_NOISE",
     "ROTATION_MINIMIZING",
+    "STEP_EXACT",
+    "STEP_TWIST",
+    "STEP_WIDTH",
     "UP_VECTOR",
     "any_perpendicular",
     "cross_rows",
@@ -36,6 +44,12 @@ __all__ = [
 RMF_HELPER_LIMIT = 0.9
 RMF_MAX_DEPTH = 30
 RMF_NOISE = 32.0
+
+# The node table of Frenet and up-vector frames, one row per node: its distance, position,
+# tangent and normal from these columns; and per step between nodes, the twist angle and
+# whether the mode's rule holds at both ends (1.0) or the normal is carried (0.0).
+NODE_DISTANCE, NODE_POSITION, NODE_TANGENT, NODE_NORMAL, NODE_WIDTH = 0, 1, 4, 7, 10
+STEP_TWIST, STEP_EXACT, STEP_WIDTH = 0, 1, 2
 
 # Frame modes as the query kernels number them.
 ROTATION_MINIMIZING, FRENET, UP_VECTOR = 0, 1, 2

@@ -12,8 +12,17 @@ import numba as nb
 import numpy as np
 import numpy.typing as npt
 
-from hermite._frame_math import PARALLEL
+from hermite._frame_math import (
+    NODE_DISTANCE,
+    NODE_NORMAL,
+    NODE_POSITION,
+    NODE_TANGENT,
+    PARALLEL,
+    STEP_EXACT,
+    STEP_TWIST,
+)
 from hermite._jit import kernel, readonly_array
+from hermite._kernel_tools import last_row_at_or_before
 from hermite._validation import FloatArray
 
 __all__ = [
@@ -204,20 +213,16 @@ def store_frame(
 
 @kernel(
     nb.void(
+        readonly_array(2), readonly_array(2), nb.int64, readonly_array(1), nb.float64,
         readonly_array(1), readonly_array(2), readonly_array(2), readonly_array(2),
-        readonly_array(1), nb.types.Array(nb.boolean, 1, "C", readonly=True), nb.int64,
-        readonly_array(1), nb.float64, readonly_array(1), readonly_array(2), readonly_array(2),
-        readonly_array(2), readonly_array(1), readonly_array(2), nb.float64[:, :, ::1],
-        nb.float64[:, ::1],
+        readonly_array(1), readonly_array(2), nb.float64[:, :, ::1], nb.float64[:, ::1],
     ),
     nogil=True,
 )  # fmt: skip
-def query_frames(nodes: FloatArray, node_positions: FloatArray, node_tangents: FloatArray,
-                 node_normals: FloatArray, twist: FloatArray, exact: npt.NDArray[np.bool_],
-                 mode: int, up: FloatArray, threshold: float, d: FloatArray,
-                 positions: FloatArray, tangents: FloatArray, curvatures: FloatArray,
-                 angles: FloatArray, body: FloatArray, frames: FloatArray,
-                 quaternions: FloatArray) -> None:  # fmt: skip
+def query_frames(nodes: FloatArray, steps: FloatArray, mode: int, up: FloatArray,
+                 threshold: float, d: FloatArray, positions: FloatArray, tangents: FloatArray,
+                 curvatures: FloatArray, angles: FloatArray, body: FloatArray,
+                 frames: FloatArray, quaternions: FloatArray) -> None:  # fmt: skip
     """Frames and body quaternions at distances ``d`` (see the reference for the rule)."""
     carried = np.empty(3)
     normal = np.empty(3)
@@ -225,43 +230,39 @@ def query_frames(nodes: FloatArray, node_positions: FloatArray, node_tangents: F
     world = np.empty((3, 3))
     last = nodes.shape[0] - 2
     for q in range(d.shape[0]):
-        # the node at or before d: binary search
-        low, high = 0, last
-        while low < high:
-            middle = (low + high + 1) // 2
-            if nodes[middle] <= d[q]:
-                low = middle
-            else:
-                high = middle - 1
-        k = low
-        fraction = (d[q] - nodes[k]) / (nodes[k + 1] - nodes[k])
+        k = last_row_at_or_before(nodes, NODE_DISTANCE, d[q], last)  # the node at or before d
+        start = nodes[k, NODE_DISTANCE]
+        fraction = (d[q] - start) / (nodes[k + 1, NODE_DISTANCE] - start)
+        node_position = nodes[k, NODE_POSITION : NODE_POSITION + 3]
+        node_tangent = nodes[k, NODE_TANGENT : NODE_TANGENT + 3]
+        node_normal = nodes[k, NODE_NORMAL : NODE_NORMAL + 3]
         # double reflection from node k to the exact position and tangent (Wang et al. 2008)
         c1 = 0.0
         vr = 0.0
         vt = 0.0
         for j in range(3):
-            v = positions[q, j] - node_positions[k, j]
+            v = positions[q, j] - node_position[j]
             c1 += v * v
-            vr += v * node_normals[k, j]
-            vt += v * node_tangents[k, j]
+            vr += v * node_normal[j]
+            vt += v * node_tangent[j]
         factor = 2.0 / c1 if c1 > 0.0 else 0.0
         c2 = 0.0
         projection = 0.0
         for j in range(3):
-            v = positions[q, j] - node_positions[k, j]
-            reflected = node_normals[k, j] - factor * vr * v
-            gap = tangents[q, j] - (node_tangents[k, j] - factor * vt * v)
+            v = positions[q, j] - node_position[j]
+            reflected = node_normal[j] - factor * vr * v
+            gap = tangents[q, j] - (node_tangent[j] - factor * vt * v)
             carried[j] = reflected
             c2 += gap * gap
             projection += gap * reflected
         factor2 = 2.0 / c2 if c2 > 0.0 else 0.0
         for j in range(3):
-            v = positions[q, j] - node_positions[k, j]
-            gap = tangents[q, j] - (node_tangents[k, j] - factor * vt * v)
+            v = positions[q, j] - node_position[j]
+            gap = tangents[q, j] - (node_tangent[j] - factor * vt * v)
             carried[j] -= factor2 * projection * gap
         unit_perpendicular(carried, tangents[q], normal)
-        rotate_in_place(normal, tangents[q], fraction * twist[k])
-        if mode != 0 and exact[k]:
+        rotate_in_place(normal, tangents[q], fraction * steps[k, STEP_TWIST])
+        if mode != 0 and steps[k, STEP_EXACT] != 0.0:
             if mode == 1:  # Frenet: the curvature's direction, on the carried normal's side
                 size = math.sqrt(
                     curvatures[q, 0] ** 2 + curvatures[q, 1] ** 2 + curvatures[q, 2] ** 2
@@ -287,6 +288,3 @@ def query_frames(nodes: FloatArray, node_positions: FloatArray, node_tangents: F
                     normal[j] = candidate[j]
         rotate_in_place(normal, tangents[q], angles[q])
         store_frame(tangents[q], normal, body, world, frames[q], quaternions[q])
-
-
-# -- rotation-minimizing frames as an angle about a reference frame ----------------------------

@@ -12,11 +12,17 @@ from numpy.polynomial import chebyshev
 from hermite._frame_math import (
     EPS,
     FRENET,
+    NODE_DISTANCE,
+    NODE_NORMAL,
+    NODE_POSITION,
+    NODE_TANGENT,
     PARALLEL,
     RMF_HELPER_LIMIT,
     RMF_MAX_DEPTH,
     RMF_NOISE,
     ROTATION_MINIMIZING,
+    STEP_EXACT,
+    STEP_TWIST,
     cross_rows,
     double_reflection,
     matrix_quaternions,
@@ -74,11 +80,7 @@ def propagate_normals(
 
 def query_frames(
     nodes: FloatArray,
-    node_positions: FloatArray,
-    node_tangents: FloatArray,
-    node_normals: FloatArray,
-    twist: FloatArray,
-    exact: npt.NDArray[np.bool_],
+    steps: FloatArray,
     mode: int,
     up: FloatArray,
     threshold: float,
@@ -93,19 +95,24 @@ def query_frames(
 ) -> None:
     """Frames and body quaternions at distances ``d`` (m,), into ``frames`` and ``quaternions``.
 
-    ``positions``, ``tangents`` and (for Frenet frames) ``curvatures`` (m, 3) are the curve's at
-    ``d``; ``angles`` (m,) the roll plus the share of the holonomy there. From the node before
-    each distance: one double-reflection step to the exact tangent, the step's twist in
-    proportion, the mode's own normal where its rule holds (``exact``), then the angles.
-    ``frames[q]`` gets rows T, N, B; ``quaternions[q]`` the rotation taking the body's axes
-    (the columns of ``body``: forward, up, side) onto them.
+    ``nodes`` (k, NODE_WIDTH) and ``steps`` (k - 1, STEP_WIDTH) are laid out as
+    :mod:`hermite._frame_math` says. ``positions``, ``tangents`` and (for Frenet frames)
+    ``curvatures`` (m, 3) are the curve's at ``d``; ``angles`` (m,) the roll plus the share of
+    the holonomy there. From the node before each distance: one double-reflection step to the
+    exact tangent, the step's twist in proportion, the mode's own normal where its rule holds,
+    then the angles. ``frames[q]`` gets rows T, N, B; ``quaternions[q]`` the rotation taking
+    the body's axes (the columns of ``body``: forward, up, side) onto them.
     """
-    left = np.clip(np.searchsorted(nodes, d, side="right") - 1, 0, nodes.size - 2)
-    fraction = (d - nodes[left]) / (nodes[left + 1] - nodes[left])  # nodes increase
+    distances = nodes[:, NODE_DISTANCE]
+    left = np.clip(np.searchsorted(distances, d, side="right") - 1, 0, distances.size - 2)
+    fraction = (d - distances[left]) / (distances[left + 1] - distances[left])  # increasing
+    rows = nodes[left]
     carried = double_reflection(
-        node_positions[left], node_tangents[left], node_normals[left], positions, tangents
-    )
-    normals = rotate_about(perpendicular(carried, tangents), tangents, fraction * twist[left])
+        rows[:, NODE_POSITION : NODE_POSITION + 3], rows[:, NODE_TANGENT : NODE_TANGENT + 3],
+        rows[:, NODE_NORMAL : NODE_NORMAL + 3], positions, tangents,
+    )  # fmt: skip
+    twist, exact = steps[left, STEP_TWIST], steps[left, STEP_EXACT] != 0.0
+    normals = rotate_about(perpendicular(carried, tangents), tangents, fraction * twist)
     if mode != ROTATION_MINIMIZING:
         if mode == FRENET:
             candidates = perpendicular(curvatures, tangents)
@@ -117,7 +124,7 @@ def query_frames(
             candidates = perpendicular(upward, tangents)
             across = cross_rows(tangents, upward)
             valid = np.sqrt(np.sum(across * across, axis=-1)) > PARALLEL
-        normals = np.where((valid & exact[left])[:, np.newaxis], candidates, normals)
+        normals = np.where((valid & exact)[:, np.newaxis], candidates, normals)
     normals = rotate_about(normals, tangents, angles)
     binormals = cross_rows(tangents, normals)
     frames[:] = np.stack([tangents, normals, binormals], axis=1)

@@ -18,7 +18,7 @@ import traceback
 import warnings
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 import numba as nb
 
@@ -54,11 +54,11 @@ def kernel(*signature: Any, **options: Any) -> Callable[[_Function], _Function]:
                     _stop_caching(function, error)
             else:
                 _dispatchers.append(dispatcher)
-                return dispatcher  # type: ignore[no-any-return]
+                return cast(_Function, dispatcher)
         cache_fallbacks.append(function.__qualname__)
         dispatcher = _njit(*signature, cache=False, **options)(function)
         _dispatchers.append(dispatcher)
-        return dispatcher  # type: ignore[no-any-return]
+        return cast(_Function, dispatcher)
 
     return decorate
 

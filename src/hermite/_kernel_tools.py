@@ -14,7 +14,14 @@ from hermite._jit import kernel
 from hermite._quadrature import CHEB_FROM_VALUES
 from hermite._validation import FloatArray
 
-__all__ = ["chebyshev_tail", "grow", "grow_rows", "push_halves", "speed"]
+__all__ = [
+    "chebyshev_tail",
+    "grow",
+    "grow_rows",
+    "last_row_at_or_before",
+    "push_halves",
+    "speed",
+]
 
 
 @kernel(nogil=True, inline="always")
@@ -75,3 +82,19 @@ def chebyshev_tail(values: FloatArray) -> float:
             term += CHEB_FROM_VALUES[row, k] * values[k]
         tail += abs(term)
     return tail
+
+
+@kernel(nogil=True, inline="always")
+def last_row_at_or_before(rows: FloatArray, column: int, x: float, last: int) -> int:
+    """The last ``k`` in ``[0, last]`` with ``rows[k, column] <= x`` (0 if none): binary search.
+
+    ``rows[:, column]`` must be non-decreasing.
+    """
+    low, high = 0, last
+    while low < high:
+        middle = (low + high + 1) // 2
+        if rows[middle, column] <= x:
+            low = middle
+        else:
+            high = middle - 1
+    return low

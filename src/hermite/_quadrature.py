@@ -1,4 +1,4 @@
-"""Shared numeric constants: the degree-16 Chebyshev (Clenshaw-Curtis) tables and thresholds.
+"""Shared numeric constants: Chebyshev (Clenshaw-Curtis) tables, derivative factors, thresholds.
 
 Used alike by the arc-length and frame kernels and by their NumPy references, so that a
 reference never has to be imported by production code for a constant.
@@ -16,6 +16,7 @@ __all__ = [
     "CC_NODES",
     "CHEB_FROM_VALUES",
     "EPS",
+    "FALLING",
     "GL_NODES",
     "GL_WEIGHTS",
     "INTEGRAL_FROM_VALUES",
@@ -65,3 +66,9 @@ MAX_DEPTH = 52  # intervals down to 2**-52 of a segment: below that t has no mor
 # |c0| + |c1| + |c2| + |c3| of its segment: the rounding of the power-basis coefficients
 # (c2 = 3 (P1 - P0) - 2 T0 - T1, ...) and of their Horner sums, a few eps of that each.
 ZERO_SPEED = 64.0 * EPS
+
+# FALLING[nu, k] = (k + nu)! / k!: the factor the coefficient of t^(k + nu) gains in the
+# nu-th derivative, where it becomes the coefficient of t^k.
+FALLING = np.array(
+    [[1.0, 1.0, 1.0, 1.0], [1.0, 2.0, 3.0, 0.0], [2.0, 6.0, 0.0, 0.0], [6.0, 0.0, 0.0, 0.0]]
+)

@@ -1,6 +1,25 @@
 """Numba kernels for rotation-minimizing frames: the twist angle integrated per piece.
 
-:mod:`hermite._frames_reference` holds their NumPy twins (``build_rmf``, ``query_rmf``).
+:mod:`hermite._frames_reference` holds their NumPy twins (``build_rmf``, ``query_rmf``); the
+method is in :mod:`hermite.frames`.
+
+Rotation-minimizing frames (the build works to ``0.9 tolerance``, leaving the rest for the
+rounding below): a piece is halved until the tail of the degree-16 interpolant of
+its rate, ``2 half (|a15| + |a16|)``, is within its share of a quarter of the tolerance (shared
+out over the segments by parameter), or the tail is at the rounding floor of the rate, or the
+piece is 30 halvings deep (a cusp); these errors carry along the curve and are summed. Each
+piece's series is then cut after the fewest terms whose dropped magnitudes, doubled, stay
+within half the tolerance (and whose derivative, a twist rate, within 8 tolerance per unit
+parameter), corrected to keep its end values, so its error stays inside the piece: the largest
+is added. Rounding: an ulp of a coordinate tilts the cubic's derivatives, so the tangent, by
+about ``eps |P| / |P'|``; ``max_error`` adds that times the tangent's turn over each piece (the
+angle's rate; summed over a segment's pieces, and in quadrature over the segments, whose
+coefficients are rounded independently), plus the largest of them (the frame's tilt at a
+query), plus
+``16 eps (1 + sqrt(pieces))`` for the arithmetic. Since signs are ignored it bounds the
+accumulated error at every distance, also after a closed curve's holonomy is spread. It
+exceeds ``tolerance`` only where rounding dominates (curves far from the origin for their size)
+or at a cusp. ``max_turn`` does not apply: there are no nodes.
 """
 
 from __future__ import annotations
@@ -14,7 +33,13 @@ import numpy.typing as npt
 from hermite._frame_math import EPS, RMF_HELPER_LIMIT, RMF_MAX_DEPTH, RMF_NOISE
 from hermite._frames_kernels import rotate_in_place, store_frame, unit_perpendicular
 from hermite._jit import kernel, readonly_array
-from hermite._kernel_tools import chebyshev_tail, grow, grow_rows, push_halves
+from hermite._kernel_tools import (
+    chebyshev_tail,
+    grow,
+    grow_rows,
+    last_row_at_or_before,
+    push_halves,
+)
 from hermite._quadrature import CC_NODES, INTEGRAL_FROM_VALUES, ZERO_SPEED
 from hermite._validation import FloatArray
 
@@ -342,14 +367,7 @@ def query_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
     world = np.empty((3, 3))
     last = bounds.shape[0] - 1
     for q in range(u.shape[0]):
-        low, high = 0, last  # the last piece starting at or before u
-        while low < high:
-            middle = (low + high + 1) // 2
-            if bounds[middle, 0] <= u[q]:
-                low = middle
-            else:
-                high = middle - 1
-        p = low
+        p = last_row_at_or_before(bounds, 0, u[q], last)  # the last piece starting at or before u
         span = bounds[p, 1] - bounds[p, 0]
         x = 2.0 * (u[q] - bounds[p, 0]) / span - 1.0
         x = min(max(x, -1.0), 1.0)

@@ -11,7 +11,7 @@ import numba as nb
 import numpy as np
 
 from hermite._jit import kernel, readonly_array
-from hermite._spline_reference import FALLING
+from hermite._quadrature import FALLING
 
 __all__ = ["locate_segment", "spline_evaluate"]
 

@@ -7,15 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from hermite._quadrature import FALLING
 from hermite._validation import FloatArray
 
 __all__ = ["locate_segments", "spline_evaluate"]
-
-# FALLING[nu, k] = (k + nu)! / k!: the factor the coefficient of t^(k + nu) gains in the
-# nu-th derivative, where it becomes the coefficient of t^k.
-FALLING = np.array(
-    [[1.0, 1.0, 1.0, 1.0], [1.0, 2.0, 3.0, 0.0], [2.0, 6.0, 0.0, 0.0], [6.0, 0.0, 0.0, 0.0]]
-)
 
 
 def locate_segments(

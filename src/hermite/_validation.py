@@ -8,18 +8,30 @@ views of them), so callers never modify their inputs.
 from __future__ import annotations
 
 import numbers
-from typing import Any, TypeVar
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
 
+# The out-of-range vocabulary (the conventions page): queries by distance clamp or refuse;
+# queries by spline parameter may also extrapolate, since only a polynomial continues past its ends.
+OutOfRange = Literal["clamp", "error"]
+OUT_OF_RANGE: tuple[OutOfRange, ...] = ("clamp", "error")
+SplineOutOfRange = Literal["error", "clamp", "extrapolate"]
+SPLINE_OUT_OF_RANGE: tuple[SplineOutOfRange, ...] = ("error", "clamp", "extrapolate")
+
 __all__ = [
+    "OUT_OF_RANGE",
+    "SPLINE_OUT_OF_RANGE",
     "FloatArray",
+    "OutOfRange",
+    "SplineOutOfRange",
     "as_float_array",
     "as_points",
     "as_real",
+    "as_unit_vector",
     "check_choice",
     "check_derivative_order",
     "check_flag",
@@ -211,3 +223,13 @@ def check_tolerance(tolerance: object, low: float, high: float) -> float:
     if not low <= value <= high:  # also rejects NaN
         raise ValueError(f"`tolerance` must lie in [{low}, {high}], got {value!r}")
     return value
+
+
+def as_unit_vector(vector: object, name: str) -> FloatArray:
+    """A nonzero 3-vector made unit length (a direction: an axis, an up vector)."""
+    array = as_float_array(vector, name)
+    if array.shape != (3,):
+        raise ValueError(f"`{name}` must be a 3-vector, got shape {array.shape}")
+    if not np.any(array):
+        raise ValueError(f"`{name}` must be nonzero, got {array.tolist()}")
+    return unit_rows(array, name)

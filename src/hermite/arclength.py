@@ -30,40 +30,34 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable, Hashable
-from typing import Literal, TypeVar
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
 from hermite import _arclength_build as _build
-from hermite import _arclength_kernels as _kernels
 from hermite import _table_layout as layout
-from hermite import _threads
-from hermite._cache import DerivedCache
+from hermite._arclength_queries import OUT_OF_RANGE, DistanceQueries, OutOfRange
+from hermite._attributes import ReadOnly
+from hermite._cache import DerivedCache, twin
 from hermite._deprecation import keyword_only_options
 from hermite._validation import (
     FloatArray,
-    as_float_array,
-    as_real,
     check_choice,
-    check_derivative_order,
     check_samples,
     check_tolerance,
     read_only,
 )
-from hermite.closest import closest_parameter
 from hermite.spline import HermiteSpline
 
 __all__ = ["DEFAULT_TOLERANCE", "ArcLengthTable", "sample_by_distance"]
 
 DEFAULT_TOLERANCE = 1e-10
 MIN_TOLERANCE = 1e-14  # below this, float64 rounding of the cumulative sums dominates
-OutOfRange = Literal["clamp", "error"]
-_OUT_OF_RANGE = ("clamp", "error")
 T = TypeVar("T")
 
 
-class ArcLengthTable:
+class ArcLengthTable(DistanceQueries):
     """Distance along a spline and the inverse map, for motion at constant speed.
 
     Parameters
@@ -140,7 +134,7 @@ class ArcLengthTable:
             )
         self._spline = spline
         self._memo = DerivedCache()  # derived objects: frame tables
-        self._clamp = check_choice(out_of_range, "out_of_range", _OUT_OF_RANGE) == "clamp"
+        self._clamp = check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp"
         if samples_per_segment is not None and tolerance is not None:
             raise ValueError(
                 "give `samples_per_segment` (chord table) or `tolerance` (certified table), "
@@ -248,24 +242,17 @@ class ArcLengthTable:
         :data:`hermite._cache.MAX_DERIVED` (8) values are kept, the least recently used
         dropped first; threads asking at once share one build.
         """
-        return self._memo.get(key, lambda: build(self._twin()))
+        return self._memo.get(key, lambda: build(twin(self)))
 
     # -- properties ----------------------------------------------------------------------------
 
-    @property
-    def spline(self) -> HermiteSpline:
-        """The curve this table measures."""
-        return self._spline
+    spline: ReadOnly[HermiteSpline] = ReadOnly("The curve this table measures.")
 
-    @property
-    def length(self) -> float:
-        """Total length of the curve according to the table."""
-        return self._length
+    length: ReadOnly[float] = ReadOnly("Total length of the curve according to the table.")
 
-    @property
-    def segment_lengths(self) -> FloatArray:
-        """Read-only length of each segment, shape ``(n_segments,)``."""
-        return self._segment_lengths
+    segment_lengths: ReadOnly[FloatArray] = ReadOnly(
+        "Read-only length of each segment, shape ``(n_segments,)``."
+    )
 
     @property
     def n_intervals(self) -> int:
@@ -277,15 +264,13 @@ class ArcLengthTable:
         """Read-only distances at the boundaries of the intervals, shape ``(n_intervals + 1,)``."""
         return layout.unpack(self._buffer).s_nodes
 
-    @property
-    def samples_per_segment(self) -> int | None:
-        """Chords per segment of a chord table; ``None`` for a certified table."""
-        return self._samples
+    samples_per_segment: ReadOnly[int | None] = ReadOnly(
+        "Chords per segment of a chord table; ``None`` for a certified table.", slot="_samples"
+    )
 
-    @property
-    def tolerance(self) -> float | None:
-        """Relative tolerance of a certified table; ``None`` for a chord table."""
-        return self._tolerance
+    tolerance: ReadOnly[float | None] = ReadOnly(
+        "Relative tolerance of a certified table; ``None`` for a chord table."
+    )
 
     @property
     def max_error(self) -> float:
@@ -328,334 +313,15 @@ class ArcLengthTable:
         )
         return float(per_interval.max() + reference.max_error)
 
-    # -- queries -------------------------------------------------------------------------------
-
-    def _clamp_for(self, out_of_range: OutOfRange | None) -> bool:
-        if out_of_range is None:
-            return self._clamp
-        return check_choice(out_of_range, "out_of_range", _OUT_OF_RANGE) == "clamp"
-
-    @staticmethod
-    def _distances(d: npt.ArrayLike) -> FloatArray:
-        """Float64 distances without a copy where possible; the kernels check finiteness."""
-        if type(d) is np.ndarray and d.dtype == np.float64:  # not subclasses (masked arrays)
-            return d if d.flags.c_contiguous else d.copy(order="C")  # keeps 0-d shapes
-        return as_float_array(d, "d")
-
-    def _raise_bad_distance(self, distances: FloatArray, index: int, clamp: bool) -> None:
-        value = float(distances.reshape(-1)[index])  # a Python float: its repr is the number
-        where = tuple(int(i) for i in np.unravel_index(index, distances.shape))
-        if not math.isfinite(value):
-            raise ValueError(f"`d` must be finite, got {value!r} at index {where}")
-        raise ValueError(
-            f"`d` must lie in [0, {self.length!r}] on this open curve with "
-            f"out_of_range='error', got {value!r} at index {where}"
-        )
-
-    def param_at(self, d: npt.ArrayLike, out_of_range: OutOfRange | None = None) -> FloatArray:
-        """Spline parameter ``u`` at each distance ``d``.
-
-        Parameters
-        ----------
-        d : array_like, shape (...)
-            Distances along the curve.
-        out_of_range : {"clamp", "error"}, optional
-            Override the table's policy for distances outside an open curve.
-
-        Returns
-        -------
-        ndarray, shape (...)
-            Parameters in ``[0, n_segments]``.
-
-        Examples
-        --------
-        >>> from hermite import catmull_rom
-        >>> table = ArcLengthTable(catmull_rom([[0.0], [1.0], [3.0]], alpha=0.0), tolerance=1e-12)
-        >>> round(float(table.param_at(1.0)), 10)
-        1.0
-        """
-        clamp = self._clamp_for(out_of_range)
-        distances = self._distances(d)
-        out = np.empty(distances.shape)
-        bad = _threads.in_parallel(
-            lambda d, o: _kernels.param_at(self._buffer, d, clamp, o),
-            distances.reshape(-1),
-            out.reshape(-1),
-            _CHUNK_QUERIES,
-        )
-        if bad >= 0:
-            self._raise_bad_distance(distances, bad, clamp)
-        return out
-
-    def distance_at(self, u: npt.ArrayLike) -> FloatArray:
-        """Distance along the curve at each spline parameter ``u``: the inverse of :meth:`param_at`.
-
-        Parameters
-        ----------
-        u : array_like, shape (...)
-            Parameters in ``[0, n_segments]`` (any real value on a closed curve, wrapped).
-
-        Returns
-        -------
-        ndarray, shape (...)
-            Distances in ``[0, length]``: chord tables interpolate between their nodes,
-            certified tables integrate the speed from the nearest node.
-
-        Examples
-        --------
-        >>> from hermite import catmull_rom
-        >>> table = ArcLengthTable(catmull_rom([[0.0], [1.0], [3.0]], alpha=0.0), tolerance=1e-12)
-        >>> round(float(table.distance_at(2.0)), 10)
-        3.0
-        """
-        params = as_float_array(u, "u")
-        n_segments = self._spline.n_segments
-        if not self._spline.closed and params.size:
-            low, high = float(params.min()), float(params.max())
-            if low < 0.0 or high > n_segments:
-                raise ValueError(
-                    f"`u` must lie in [0, {n_segments}] for this open spline, "
-                    f"got {low if low < 0.0 else high!r}"
-                )
-        out = np.empty(params.shape)
-        _kernels.distance_at(self._buffer, params.reshape(-1), out.reshape(-1))
-        return out
-
-    def closest_distance(
-        self, points: npt.ArrayLike, near: npt.ArrayLike | None = None, window: float | None = None
-    ) -> FloatArray:
-        """Distance along the curve of its point nearest to each of ``points``.
-
-        Each segment's nearest point is a root of a quintic, found with all the others, so the
-        answer is exact to rounding in the parameter and to the table's accuracy in distance.
-        A bounding-box hierarchy (built once per spline) skips the segments that cannot be
-        nearest, so a batch on a long curve solves only a few segments per point.
-
-        Parameters
-        ----------
-        points : array_like, shape (..., dim)
-            Points in the curve's space.
-        near : array_like, shape (...), optional
-            Distances to search around, such as a follower's distance in the previous frame.
-            Only the stretch of curve within ``window`` of ``near`` is searched (wrapping round
-            a closed curve), so a point where the curve crosses itself, or passes close to
-            itself, keeps to the part of the curve the follower is on instead of jumping to
-            another. Broadcasts against ``points`` without its last axis.
-        window : float, optional
-            How far along the curve from ``near`` to search, either way; only with ``near``.
-            By default a tenth of the length. A window of half the loop or more on a closed
-            curve searches all of it.
-
-        Returns
-        -------
-        ndarray, shape (...)
-            Distances in ``[0, length]``. Where parts of the curve are equally near a point,
-            either may be returned: their distances to the point agree to rounding.
-
-        Examples
-        --------
-        >>> from hermite import catmull_rom
-        >>> line = ArcLengthTable(catmull_rom([[0.0, 0.0], [4.0, 0.0]]))
-        >>> line.closest_distance([[1.0, 3.0], [3.5, -1.0], [9.0, 0.0]])
-        array([1. , 3.5, 4. ])
-
-        A hairpin: the point is a little nearer the outward leg, but a follower coming back
-        along the return leg stays on it.
-
-        >>> hairpin = ArcLengthTable(catmull_rom([[0, 0], [4, 0], [4, 1], [0, 1]]))
-        >>> round(float(hairpin.closest_distance([1.0, 0.45])), 6)
-        0.960895
-        >>> round(float(hairpin.closest_distance([1.0, 0.45], near=hairpin.length)), 6)
-        8.256277
-        """
-        return self.distance_at(self._closest_parameter(points, near, window))
-
-    def closest_point(
-        self, points: npt.ArrayLike, near: npt.ArrayLike | None = None, window: float | None = None
-    ) -> FloatArray:
-        """The point of the curve nearest to each of ``points``, shape ``(..., dim)``.
-
-        Arguments as for :meth:`closest_distance`.
-
-        Examples
-        --------
-        >>> from hermite import catmull_rom
-        >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0], [2.0, 0.0]]))
-        >>> table.closest_point([[0.5, 3.0], [-1.0, 1.0]])
-        array([[0.5, 0. ],
-               [0. , 0. ]])
-        """
-        return self._spline(self._closest_parameter(points, near, window))
-
-    def _closest_parameter(
-        self, points: npt.ArrayLike, near: npt.ArrayLike | None, window: float | None
-    ) -> FloatArray:
-        if near is None:
-            if window is not None:
-                raise ValueError("`window` needs `near`: the distance to search around")
-            return closest_parameter(self._spline, points)
-        start = as_float_array(near, "near")
-        queries = as_float_array(points, "points")
-        lead = queries.shape[:-1]
-        try:
-            fits = np.broadcast_shapes(start.shape, lead) == lead
-        except ValueError:
-            fits = False
-        if not fits:
-            raise ValueError(
-                f"`near` of shape {start.shape} must broadcast against the points' shape {lead}"
-            )
-        reach = 0.1 * self._length if window is None else as_real(window, "window")
-        if not reach > 0.0:
-            raise ValueError(f"`window` must be positive, got {reach!r}")
-        length, n_segments = self._length, self._spline.n_segments
-        if self._closed:
-            if 2.0 * reach >= length:
-                return closest_parameter(self._spline, queries)
-            low = self.param_at(np.mod(start - reach, length))
-            high = self.param_at(np.mod(start + reach, length))
-            high = np.where(high < low, high + n_segments, high)  # the window wraps the seam
-        else:
-            low = self.param_at(np.clip(start - reach, 0.0, length))
-            high = self.param_at(np.clip(start + reach, 0.0, length))
-        return closest_parameter(self._spline, queries, np.stack([low, high], axis=-1))
-
-    def sample_by_distance(
-        self, d: npt.ArrayLike, nu: int = 0, out_of_range: OutOfRange | None = None
-    ) -> FloatArray:
-        """Points on the curve at distances ``d``, or their derivatives with respect to distance.
-
-        Parameters
-        ----------
-        d : array_like, shape (...)
-            Distances along the curve.
-        nu : int, default 0
-            0 for positions, 1 for the unit tangent ``dP/ds``, 2 for the curvature vector
-            ``d2P/ds2``. Where the speed is zero (to rounding: a zero tangent, a cusp, a
-            zero-length segment) the curvature vector is zero and the unit tangent is its
-            one-sided limit from the segment that owns the distance: ``-P''/|P''|`` arriving
-            at the end of a segment (the end of an open curve), ``+P''/|P''|`` leaving the
-            start of one (every other knot), ``P'''/|P'''|`` where ``P''`` vanishes too. So
-            the direction never flips at a zero-speed point.
-        out_of_range : {"clamp", "error"}, optional
-            Override the table's policy for distances outside an open curve.
-
-        Returns
-        -------
-        ndarray, shape (..., dim)
-            A scalar ``d`` gives shape ``(dim,)``.
-
-        Raises
-        ------
-        ValueError
-            If ``d`` is NaN or infinite, or outside ``[0, length]`` on an open curve with
-            ``out_of_range="error"``; if ``nu`` is not 0, 1 or 2.
-        """
-        if type(nu) is not int or not 0 <= nu <= 2:
-            nu = check_derivative_order(nu, max_order=2)
-        clamp = self._clamp if out_of_range is None else self._clamp_for(out_of_range)
-        buffer = self._buffer
-        if type(d) is float or type(d) is int or type(d) is np.float64:  # per-frame scalar call
-            try:
-                x = float(d)
-            except OverflowError:  # an int beyond float64
-                raise ValueError(
-                    f"`d` must be finite, got an integer of {len(str(d))} digits"
-                ) from None
-            length = self._length
-            if self._closed:  # as the kernels do: the loop's end is its start
-                if not math.isfinite(x):
-                    self._raise_bad_distance(np.array(x), 0, clamp)
-                x = min(x % length, length) if length > 0.0 else 0.0
-            elif not 0.0 <= x <= length:  # also NaN
-                if not math.isfinite(x) or not clamp:
-                    self._raise_bad_distance(np.array(x), 0, clamp)
-                x = 0.0 if x < 0.0 else length
-            point = np.empty(self._dim)
-            _kernels.sample_one(buffer, x, nu, point)
-            return point
-        distances = self._distances(d)
-        out = np.empty((*distances.shape, self._dim))
-        bad = _threads.in_parallel(
-            lambda d, o: _kernels.sample(buffer, d, nu, clamp, o),
-            distances.reshape(-1),
-            out.reshape(-1, out.shape[-1]),
-            _CHUNK_QUERIES,
-        )
-        if bad >= 0:
-            self._raise_bad_distance(distances, bad, clamp)
-        return out
-
-    def evenly_spaced(
-        self, n: int | None = None, spacing: float | None = None, nu: int = 0
-    ) -> FloatArray:
-        """Points (or derivatives) at equal distances along the curve.
-
-        Parameters
-        ----------
-        n : int, optional
-            Number of points: from one end to the other on an open curve, around the loop
-            without repeating the start on a closed one.
-        spacing : float, optional
-            Distance between consecutive points, starting at 0 (the last point is at most
-            ``length``). Give ``n`` or ``spacing``, not both.
-        nu : int, default 0
-            As in :meth:`sample_by_distance`.
-
-        Returns
-        -------
-        ndarray, shape (k, dim)
-
-        Examples
-        --------
-        >>> from hermite import catmull_rom
-        >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0], [4.0, 0.0]]))
-        >>> table.evenly_spaced(n=3)
-        array([[0., 0.],
-               [2., 0.],
-               [4., 0.]])
-        """
-        if (n is None) == (spacing is None):
-            raise ValueError(f"give exactly one of `n` and `spacing`, got n={n!r}, {spacing=!r}")
-        length = self.length
-        if n is not None:
-            if isinstance(n, bool) or not isinstance(n, int | np.integer):
-                raise TypeError(f"`n` must be an integer, got {n!r}")
-            if not 1 <= n <= _MAX_POINTS:
-                raise ValueError(f"`n` must be in [1, {_MAX_POINTS}], got {n!r}")
-            distances = np.linspace(0.0, length, int(n), endpoint=not self._spline.closed)
-        else:
-            step = as_real(spacing, "spacing")
-            if step <= 0.0:
-                raise ValueError(f"`spacing` must be positive, got {step!r}")
-            estimate = length / step * (1.0 + 1e-15)  # may be inf for a subnormal step
-            if not estimate < _MAX_POINTS:
-                raise ValueError(
-                    f"`spacing` {step!r} gives more than {_MAX_POINTS} points; use a larger one"
-                )
-            count = math.floor(estimate) + 1
-            if self._spline.closed and (count - 1) * step >= length:
-                count -= 1
-            distances = np.minimum(np.arange(max(count, 1)) * step, length)
-        return self.sample_by_distance(distances, nu=nu, out_of_range="clamp")
-
-    def _twin(self) -> ArcLengthTable:
-        """An equal table sharing this one's spline and buffer, with a cache of its own."""
-        twin = object.__new__(ArcLengthTable)
-        for name in ArcLengthTable.__slots__:
-            if name not in ("__weakref__", "_memo"):
-                object.__setattr__(twin, name, getattr(self, name))
-        twin._memo = DerivedCache()
-        return twin
-
     def __reduce__(self) -> tuple[object, tuple[HermiteSpline]]:
         # rebuilt from its options: the build is deterministic, so the copy is equal
-        options = {
-            "samples_per_segment": self._samples,
-            "tolerance": self._tolerance,
-            "out_of_range": "clamp" if self._clamp else "error",
-        }
-        return (functools.partial(ArcLengthTable, **options), (self._spline,))
+        rebuild = functools.partial(
+            ArcLengthTable,
+            samples_per_segment=self._samples,
+            tolerance=self._tolerance,
+            out_of_range="clamp" if self._clamp else "error",
+        )
+        return (rebuild, (self._spline,))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ArcLengthTable):
@@ -680,10 +346,6 @@ class ArcLengthTable:
             f"ArcLengthTable({self._spline!r}, {kind}, length={self.length!r}, "
             f"n_intervals={self.n_intervals})"
         )
-
-
-_MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more than this
-_CHUNK_QUERIES = 65536  # below this a batch of queries is too quick to be worth threads
 
 
 def sample_by_distance(
@@ -730,13 +392,13 @@ def sample_by_distance(
     samples = None if samples_per_segment is None else check_samples(samples_per_segment)
     tol = None if tolerance is None else check_tolerance(tolerance, MIN_TOLERANCE, 0.1)
     policy: OutOfRange = (
-        "clamp" if check_choice(out_of_range, "out_of_range", _OUT_OF_RANGE) == "clamp" else "error"
+        "clamp" if check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp" else "error"
     )
     key = ("ArcLengthTable", samples, tol, policy)
     table = spline.derived(
         key,
-        lambda twin: ArcLengthTable(
-            twin, samples_per_segment=samples, tolerance=tol, out_of_range=policy
+        lambda copy: ArcLengthTable(
+            copy, samples_per_segment=samples, tolerance=tol, out_of_range=policy
         ),
     )
     return table.sample_by_distance(d, nu=nu)

@@ -16,6 +16,7 @@ import numpy.typing as npt
 
 from hermite import _closest_kernels as _kernels
 from hermite import _threads
+from hermite._deprecation import warn_renamed
 from hermite._validation import FloatArray, as_float_array, read_only
 from hermite.spline import HermiteSpline
 
@@ -65,7 +66,11 @@ def _bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
 
 
 def closest_parameter(
-    spline: HermiteSpline, points: npt.ArrayLike, windows: npt.ArrayLike | None = None
+    spline: HermiteSpline,
+    points: npt.ArrayLike,
+    ranges: npt.ArrayLike | None = None,
+    *,
+    windows: npt.ArrayLike | None = None,
 ) -> FloatArray:
     """Parameter ``u`` of the point of ``spline`` nearest to each of ``points``.
 
@@ -75,11 +80,14 @@ def closest_parameter(
         The curve.
     points : array_like, shape (..., dim)
         Points in the spline's space.
-    windows : array_like, shape (..., 2), optional
+    ranges : array_like, shape (..., 2), optional
         Search only ``u`` in ``[low, high]`` for each point (broadcast against ``points``).
-        On a closed spline ``high`` may run past ``n_segments`` (the window wraps round) as
-        long as the window is at most one lap; on an open one it is clipped to the domain.
-        Without windows the whole curve is searched.
+        On a closed spline ``high`` may run past ``n_segments`` (the range wraps round) as
+        long as the range is at most one lap; on an open one it is clipped to the domain.
+        Without ranges the whole curve is searched. (A ``window`` elsewhere in hermite is a
+        half-width in distance, as in :meth:`hermite.ArcLengthTable.closest_distance`.)
+    windows : array_like, shape (..., 2), optional
+        Deprecated name of ``ranges`` (removed in hermite 0.3).
 
     Returns
     -------
@@ -93,9 +101,16 @@ def closest_parameter(
     >>> line = catmull_rom([[0.0, 0.0], [2.0, 0.0], [4.0, 0.0]])
     >>> closest_parameter(line, [[1.0, 3.0], [3.5, -1.0], [9.0, 0.0]])
     array([0.5 , 1.75, 2.  ])
-    >>> closest_parameter(line, [1.0, 3.0], windows=[1.0, 2.0])  # only the second segment
+    >>> closest_parameter(line, [1.0, 3.0], ranges=[1.0, 2.0])  # only the second segment
     array(1.)
     """
+    if windows is not None:
+        if ranges is not None:
+            raise TypeError(
+                "closest_parameter() got `ranges` and the deprecated `windows`: give `ranges` only"
+            )
+        warn_renamed("closest_parameter(..., windows=...)", "closest_parameter(..., ranges=...)")
+        ranges = windows
     if not isinstance(spline, HermiteSpline):
         raise TypeError(f"`spline` must be a HermiteSpline, got {type(spline).__name__}")
     queries = as_float_array(points, "points")
@@ -115,7 +130,7 @@ def closest_parameter(
         factor = math.ldexp(1.0, min(max(-math.frexp(extent)[1], -1000), 1000))
         coefficients, flat = coefficients * factor, flat * factor
     out = np.empty(flat.shape[0])
-    if windows is None:
+    if ranges is None:
         boxes, starts = bounding_boxes(spline)
         boxes = boxes * factor if factor != 1.0 else boxes
         _threads.in_parallel(
@@ -123,8 +138,8 @@ def closest_parameter(
             flat, out, _CHUNK_QUERIES,
         )  # fmt: skip
         return out.reshape(shape)
-    ranges = _check_windows(windows, shape, spline)
-    # each query row carries its point and its window, so the rows can be split among threads
+    bounds = _check_ranges(ranges, shape, spline)
+    # each query row carries its point and its range, so the rows can be split among threads
     _threads.in_parallel(
         lambda q, o: _kernels.closest_in_windows(
             coefficients,
@@ -133,32 +148,32 @@ def closest_parameter(
             spline.closed,
             o,
         ),
-        np.ascontiguousarray(np.concatenate([flat, ranges], axis=1)), out, _CHUNK_QUERIES,
+        np.ascontiguousarray(np.concatenate([flat, bounds], axis=1)), out, _CHUNK_QUERIES,
     )  # fmt: skip
     return out.reshape(shape)
 
 
-def _check_windows(
-    windows: npt.ArrayLike, shape: tuple[int, ...], spline: HermiteSpline
+def _check_ranges(
+    ranges: npt.ArrayLike, shape: tuple[int, ...], spline: HermiteSpline
 ) -> FloatArray:
-    """Windows as (m, 2) rows matching the flattened points, clipped to the spline's domain."""
-    ranges = as_float_array(windows, "windows")
-    if ranges.ndim == 0 or ranges.shape[-1] != 2:
-        raise ValueError(f"`windows` must have shape (..., 2) (low, high), got {ranges.shape}")
+    """Ranges as (m, 2) rows matching the flattened points, clipped to the spline's domain."""
+    bounds = as_float_array(ranges, "ranges")
+    if bounds.ndim == 0 or bounds.shape[-1] != 2:
+        raise ValueError(f"`ranges` must have shape (..., 2) (low, high), got {bounds.shape}")
     try:
-        ranges = np.broadcast_to(ranges, (*shape, 2)).reshape(-1, 2)
+        bounds = np.broadcast_to(bounds, (*shape, 2)).reshape(-1, 2)
     except ValueError:
         raise ValueError(
-            f"`windows` of shape {ranges.shape} must broadcast against points of shape {shape}"
+            f"`ranges` of shape {bounds.shape} must broadcast against points of shape {shape}"
         ) from None
-    low, high = ranges[:, 0], ranges[:, 1]
+    low, high = bounds[:, 0], bounds[:, 1]
     n = spline.n_segments
     if np.any(high < low):
-        raise ValueError("`windows` must have low <= high in every row")
+        raise ValueError("`ranges` must have low <= high in every row")
     if spline.closed:
         if np.any(high - low > n):
-            raise ValueError(f"`windows` must span at most one lap ({n}) of this closed spline")
-        shift = np.floor(low / n) * n  # the window's start moved into [0, n)
+            raise ValueError(f"`ranges` must span at most one lap ({n}) of this closed spline")
+        shift = np.floor(low / n) * n  # the range's start moved into [0, n)
         low, high = low - shift, high - shift
     else:
         low, high = np.clip(low, 0.0, n), np.clip(high, 0.0, n)

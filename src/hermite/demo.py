@@ -6,19 +6,12 @@ comes from the library: the spline is a :class:`~hermite.HermiteSpline` through 
 tangents being edited, the basis plot is :func:`~hermite.hermite_basis`, and the arc-length
 readout compares a chord :class:`~hermite.ArcLengthTable` with a certified one.
 
-What it shows and how to use it:
-
-- drag a control point (black) to move it, drag a tangent handle (orange, at ``P + T / 3``, where
-  a cubic Bezier handle would be) to change that tangent; double-click to add a point, which
-  goes between the two points of the nearest segment; right-click a point to delete it;
-- check boxes hide and show the control points, the handles, the velocity vectors ``P'(t)``
-  and the lookup table's sample points;
-- the ``t`` slider moves a marker and reads out ``P(t)``, ``P'(t)`` and the speed ``|P'(t)|``,
-  and marks the segment-local ``t`` on the plot of the four basis functions;
-- the samples slider sets the chord table's samples per segment and reads out its length error
-  and its largest distance error against a certified table (tolerance ``1e-12``);
-- two small copies of the curve race a marker each: one moves by equal steps of ``t``, the
-  other by equal steps of distance.
+Drag a control point (black) or a tangent handle (orange, at ``P + T / 3``, where a Bezier
+handle would be); double-click to add a point on the nearest segment, right-click a point to
+delete it. Check boxes toggle the points, handles, velocity vectors and table samples; the ``t``
+slider reads out ``P(t)``, ``P'(t)`` and ``|P'(t)|`` and marks the local ``t`` on the basis plot;
+the samples slider sets the chord table and reads out its errors against a certified one; two
+markers race, by equal steps of ``t`` and of distance.
 
 Needs matplotlib (``pip install 'hermite[demo]'``).
 """
@@ -165,9 +158,8 @@ class Explainer:
         self._drag: tuple[str, int] | None = None
 
         self.figure: Figure = plt.figure(figsize=(13.0, 8.0))
-        self.figure.canvas.manager and self.figure.canvas.manager.set_window_title(  # type: ignore[func-returns-value]
-            "hermite: Hermite splines, interactively"
-        )
+        if self.figure.canvas.manager is not None:  # None on non-interactive backends
+            self.figure.canvas.manager.set_window_title("hermite: Hermite splines, interactively")
         self.ax = self.figure.add_axes((0.04, 0.30, 0.56, 0.64))
         self.ax_basis = self.figure.add_axes((0.67, 0.68, 0.30, 0.26))
         self.ax_naive = self.figure.add_axes((0.65, 0.31, 0.16, 0.27))

@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from hermite._attributes import ReadOnly
 from hermite._validation import FloatArray, as_float_array, as_points, read_only
 from hermite.arclength import ArcLengthTable
 from hermite.spline import HermiteSpline
@@ -91,20 +92,11 @@ class EditablePath:
         )
         self._changed = range(spline.n_segments)
 
-    @property
-    def points(self) -> FloatArray:
-        """The control points, read-only ``(n, dim)``."""
-        return self._points
+    points: ReadOnly[FloatArray] = ReadOnly("The control points, read-only ``(n, dim)``.")
 
-    @property
-    def spline(self) -> HermiteSpline:
-        """The Catmull-Rom spline through the points."""
-        return self._spline
+    spline: ReadOnly[HermiteSpline] = ReadOnly("The Catmull-Rom spline through the points.")
 
-    @property
-    def table(self) -> ArcLengthTable:
-        """The spline's arc-length table."""
-        return self._table
+    table: ReadOnly[ArcLengthTable] = ReadOnly("The spline's arc-length table.")
 
     @property
     def changed_segments(self) -> range:

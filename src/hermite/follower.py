@@ -15,15 +15,26 @@ jumps to another part of a path that crosses or passes close to itself.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from typing import Literal, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
-from hermite._validation import FloatArray, as_float_array, as_real, check_choice
+from hermite._attributes import ReadOnly
+from hermite._deprecation import keyword_only_options, warn_renamed
+from hermite._validation import (
+    FloatArray,
+    as_float_array,
+    as_real,
+    check_choice,
+    check_derivative_order,
+)
 from hermite.arclength import ArcLengthTable
-from hermite.frames import FrameTable, frame_table
+from hermite.frames import FrameTable
+from hermite.orientation import frame_table
 from hermite.quaternion import multiply
 
 __all__ = ["EASINGS", "MODES", "DistanceProfile", "Follower", "Pose"]
@@ -51,7 +62,7 @@ class DistanceProfile:
     distances : array_like, shape (k,)
         Distances along the path at those times; they may go back and forth, and on a closed
         path may run past the length (laps).
-    easing : {"smooth", "smoothstep", "linear"}
+    easing : {"smooth", "smoothstep", "linear"}, default "smooth"
         How to move between keys:
 
         - ``"smooth"`` (default): a monotone C1 cubic (Fritsch-Carlson slopes) through the
@@ -65,12 +76,15 @@ class DistanceProfile:
     >>> profile = DistanceProfile([0.0, 2.0, 3.0], [0.0, 10.0, 12.0], easing="smoothstep")
     >>> profile([0.0, 1.0, 2.0, 3.5])  # clamped after the last key
     array([ 0.,  5., 10., 12.])
-    >>> float(profile.speed(1.0))  # smoothstep peaks at 1.5 times the mean speed
+    >>> float(profile(1.0, nu=1))  # the speed: smoothstep peaks at 1.5 times the mean speed
+    7.5
+    >>> float(profile(0.5, nu=2))  # the acceleration, 6 (10 / 2**2) (1 - 2 * 0.25)
     7.5
     """
 
+    @keyword_only_options("easing")
     def __init__(
-        self, times: npt.ArrayLike, distances: npt.ArrayLike, easing: Easing = "smooth"
+        self, times: npt.ArrayLike, distances: npt.ArrayLike, *, easing: Easing = "smooth"
     ) -> None:
         from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
@@ -99,7 +113,7 @@ class DistanceProfile:
                 f"`distances` {float(values[k])!r} and {float(values[k + 1])!r}: the speed "
                 "between them overflows float64"
             )
-        self._easing = check_choice(easing, "easing", EASINGS)
+        self._easing: Easing = EASINGS[EASINGS.index(check_choice(easing, "easing", EASINGS))]
         self._times = keys
         self._distances = values
         slopes = np.zeros_like(keys)
@@ -124,39 +138,70 @@ class DistanceProfile:
         copy: FloatArray = self._distances.copy()
         return copy
 
-    def _phase(self, time: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Clamped times, the key interval of each, and the fraction of it that has passed."""
-        t = np.clip(as_float_array(time, "time"), self._times[0], self._times[-1])
-        j = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, self._times.size - 2)
-        span = self._times[j + 1] - self._times[j]
-        return t, j, (t - self._times[j]) / span  # type: ignore[return-value]
+    def _phase(
+        self, time: npt.ArrayLike
+    ) -> tuple[FloatArray, npt.NDArray[np.intp], FloatArray, FloatArray]:
+        """Clamped times, the key interval of each, its length, and the fraction passed."""
+        t: FloatArray = np.clip(as_float_array(time, "time"), self._times[0], self._times[-1])
+        index = np.searchsorted(self._times, t, side="right") - 1
+        j: npt.NDArray[np.intp] = np.clip(index, 0, self._times.size - 2)
+        span: FloatArray = self._times[j + 1] - self._times[j]
+        fraction: FloatArray = (t - self._times[j]) / span
+        return t, j, span, fraction
 
-    def __call__(self, time: npt.ArrayLike) -> FloatArray:
-        """Distance at ``time`` (any shape), clamped to the first and last keys."""
-        t, j, x = self._phase(time)
-        if self._easing == "smooth":
-            smooth: FloatArray = np.asarray(self._cubic(t), dtype=float)
-            return smooth
-        eased = x * x * (3.0 - 2.0 * x) if self._easing == "smoothstep" else x
-        low, high = self._distances[j], self._distances[j + 1]
-        return np.asarray(low + (high - low) * eased)
+    def __call__(self, time: npt.ArrayLike, nu: int = 0) -> FloatArray:
+        """Distance at ``time`` (any shape), or its ``nu``-th derivative with respect to time.
 
-    def speed(self, time: npt.ArrayLike) -> FloatArray:
-        """Rate of change of the distance at ``time``: signed, zero outside the keys."""
+        Parameters
+        ----------
+        time : array_like, shape (...)
+            Times; before the first key and after the last the distance is the end key's.
+        nu : {0, 1, 2}, default 0
+            0 the distance, 1 the speed (signed), 2 the acceleration; both derivatives are
+            zero outside the keys. At a key, where the acceleration may jump, it is that of the
+            interval after the key (before it, at the last key). With ``"linear"`` easing the
+            acceleration is zero: the speed is constant between keys.
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
+        order = check_derivative_order(nu, max_order=2)
         raw = as_float_array(time, "time")
-        t, j, x = self._phase(raw)
-        span = self._times[j + 1] - self._times[j]
+        t, j, span, x = self._phase(raw)
+        low, high = self._distances[j], self._distances[j + 1]
+        if order == 0:
+            if self._easing == "smooth":
+                smooth: FloatArray = np.asarray(self._cubic(t), dtype=float)
+                return smooth
+            eased = x * x * (3.0 - 2.0 * x) if self._easing == "smoothstep" else x
+            return np.asarray(low + (high - low) * eased)
         if self._easing == "smooth":
-            rate = np.asarray(self._cubic(t, 1), dtype=float)
-        else:
+            rate = np.asarray(self._cubic(t, order), dtype=float)
+        elif order == 1:
             shape = 6.0 * x * (1.0 - x) if self._easing == "smoothstep" else np.ones_like(x)
-            rate = (self._distances[j + 1] - self._distances[j]) / span * shape
+            rate = (high - low) / span * shape
+        elif self._easing == "smoothstep":  # d/dt of 6 x (1 - x) (high - low) / span
+            rate = (high - low) / span / span * (6.0 - 12.0 * x)
+        else:  # linear: constant speed between keys
+            rate = np.zeros_like(x)
         inside = (raw >= self._times[0]) & (raw <= self._times[-1])
         return np.asarray(np.where(inside, rate, 0.0))
 
-    def __reduce__(self) -> tuple[type[DistanceProfile], tuple[FloatArray, FloatArray, str]]:
-        # rebuilt from its keys (the scipy cubic inside does not pickle with protocols 0, 1)
-        return (DistanceProfile, (self._times, self._distances, self._easing))
+    def speed(self, time: npt.ArrayLike) -> FloatArray:
+        """Deprecated: ``profile(time, nu=1)``; removed in hermite 0.3."""
+        warn_renamed("DistanceProfile.speed(time)", "profile(time, nu=1)")
+        return self(time, nu=1)
+
+    def __reduce__(
+        self,
+    ) -> tuple[Callable[..., DistanceProfile], tuple[FloatArray, FloatArray]]:
+        # rebuilt from its keys (the scipy cubic inside does not pickle with protocols 0, 1),
+        # the easing by keyword (no deprecation warning on loading)
+        return (
+            functools.partial(DistanceProfile, easing=self._easing),
+            (self._times, self._distances),
+        )
 
     def __repr__(self) -> str:
         return (
@@ -276,10 +321,7 @@ class Follower:
 
     # -- state -----------------------------------------------------------------------------
 
-    @property
-    def table(self) -> ArcLengthTable:
-        """The path."""
-        return self._table
+    table: ReadOnly[ArcLengthTable] = ReadOnly("The path.")
 
     @property
     def speed(self) -> float:
@@ -385,7 +427,7 @@ class Follower:
                 elapsed = 2.0 * duration - elapsed
         moment = profile.start + elapsed
         along = float(profile(moment))
-        self.velocity = float(profile.speed(moment)) * (-1.0 if backwards else 1.0)
+        self.velocity = float(profile(moment, nu=1)) * (-1.0 if backwards else 1.0)
         self._heading = -1.0 if backwards else 1.0
         self.distance = along % self._length if self._table.spline.closed else along
         self.distance = min(max(self.distance, 0.0), self._length)

@@ -30,23 +30,9 @@ frame's normal and the exact rotation-minimizing one (the solution of
 ``dN/ds = -(N . dT/ds) T``), at any distance; :attr:`FrameTable.max_error` is the build's
 estimate of it.
 
-Rotation-minimizing frames (the build works to ``0.9 tolerance``, leaving the rest for the
-rounding below): a piece is halved until the tail of the degree-16 interpolant of
-its rate, ``2 half (|a15| + |a16|)``, is within its share of a quarter of the tolerance (shared
-out over the segments by parameter), or the tail is at the rounding floor of the rate, or the
-piece is 30 halvings deep (a cusp); these errors carry along the curve and are summed. Each
-piece's series is then cut after the fewest terms whose dropped magnitudes, doubled, stay
-within half the tolerance (and whose derivative, a twist rate, within 8 tolerance per unit
-parameter), corrected to keep its end values, so its error stays inside the piece: the largest
-is added. Rounding: an ulp of a coordinate tilts the cubic's derivatives, so the tangent, by
-about ``eps |P| / |P'|``; ``max_error`` adds that times the tangent's turn over each piece (the
-angle's rate; summed over a segment's pieces, and in quadrature over the segments, whose
-coefficients are rounded independently), plus the largest of them (the frame's tilt at a
-query), plus
-``16 eps (1 + sqrt(pieces))`` for the arithmetic. Since signs are ignored it bounds the
-accumulated error at every distance, also after a closed curve's holonomy is spread. It
-exceeds ``tolerance`` only where rounding dominates (curves far from the origin for their size)
-or at a cusp. ``max_turn`` does not apply: there are no nodes.
+How the rotation-minimizing build meets the tolerance, and what :attr:`FrameTable.max_error`
+adds for rounding, is told in :mod:`hermite._rmf_kernels`; the node placement of the other modes
+in :mod:`hermite._frame_nodes`.
 
 Closed curves: a rotation-minimizing (or carried) frame does not in general return to itself
 after a lap; the mismatch angle about the tangent (the holonomy) is spread linearly in arc
@@ -60,7 +46,6 @@ Quaternions are scalar-first ``(w, x, y, z)``: the rotation that takes the body'
 from __future__ import annotations
 
 import functools
-import inspect
 import math
 from collections.abc import Callable
 from typing import Any, Literal
@@ -69,26 +54,23 @@ import numpy as np
 import numpy.typing as npt
 
 from hermite import _frame_math, _frames_kernels, _rmf_kernels
+from hermite._attributes import ReadOnly
 from hermite._deprecation import keyword_only_options
 from hermite._frame_math import first_normal, signed_angle
 from hermite._frame_nodes import build_nodes
 from hermite._validation import (
+    OUT_OF_RANGE,
     FloatArray,
+    OutOfRange,
     as_float_array,
     as_real,
+    as_unit_vector,
     check_choice,
     read_only,
-    unit_rows,
 )
 from hermite.arclength import ArcLengthTable
 
-__all__ = [
-    "FRAME_MODES",
-    "FrameTable",
-    "frame_table",
-    "orientation_by_distance",
-    "transform_by_distance",
-]
+__all__ = ["FRAME_MODES", "FrameTable"]
 
 _MODE_CODES = {
     "rotation_minimizing": _frame_math.ROTATION_MINIMIZING,
@@ -101,15 +83,6 @@ FRAME_MODES = ("rotation_minimizing", "frenet", "up_vector")
 _PARALLEL = _frame_math.PARALLEL  # |T x up| below this counts as parallel
 _DEFAULT_TOLERANCE = 1e-10  # radians: the default bound on the transported normal's angle error
 _TOLERANCE_RANGE = (1e-12, 1e-2)
-
-
-def _unit(vector: npt.ArrayLike, name: str) -> FloatArray:
-    array = as_float_array(vector, name)
-    if array.shape != (3,):
-        raise ValueError(f"`{name}` must be a 3-vector, got shape {array.shape}")
-    if not np.any(array):
-        raise ValueError(f"`{name}` must be nonzero, got {array.tolist()}")
-    return unit_rows(array, name)
 
 
 class FrameTable:
@@ -149,6 +122,9 @@ class FrameTable:
         For ``"frenet"``: below this curvature (default 5% of the curve's mean curvature) the
         frame is carried rotation-minimally, then blended back onto the principal normal
         where the curvature returns (near an inflection the principal normal spins fast).
+    out_of_range : {"clamp", "error"}, default "clamp"
+        What distances outside ``[0, length]`` do on an open curve (closed curves wrap); the
+        queries can override it.
 
     Examples
     --------
@@ -164,24 +140,21 @@ class FrameTable:
     __slots__ = (
         "_body",
         "_bounds",
+        "_clamp",
         "_closed",
         "_curvature_threshold",
-        "_exact",
         "_helpers",
         "_holonomy",
         "_length",
         "_max_error",
         "_mode",
-        "_node_distances",
-        "_node_normals",
-        "_node_positions",
-        "_node_tangents",
+        "_nodes",
         "_offsets",
         "_options",
         "_roll",
         "_series",
+        "_steps",
         "_table",
-        "_twist",
         "_up",
     )
 
@@ -201,13 +174,14 @@ class FrameTable:
         tolerance: float = _DEFAULT_TOLERANCE,
         max_turn: float | None = None,
         curvature_threshold: float | None = None,
+        out_of_range: OutOfRange = "clamp",
     ) -> None:
         if not isinstance(table, ArcLengthTable):
             raise TypeError(f"`table` must be an ArcLengthTable, got {type(table).__name__}")
         self._options: dict[str, Any] = {
             "mode": mode, "up": up, "forward_axis": forward_axis, "up_axis": up_axis,
             "roll": roll, "tolerance": tolerance, "max_turn": max_turn,
-            "curvature_threshold": curvature_threshold,
+            "curvature_threshold": curvature_threshold, "out_of_range": out_of_range,
         }  # fmt: skip
         if table.spline.dim != 3:
             raise ValueError(
@@ -215,8 +189,10 @@ class FrameTable:
             )
         self._table = table
         self._mode = check_choice(mode, "mode", FRAME_MODES)
-        self._up = _unit(up, "up")
-        forward, body_up = _unit(forward_axis, "forward_axis"), _unit(up_axis, "up_axis")
+        self._clamp = check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp"
+        self._up = as_unit_vector(up, "up")
+        forward = as_unit_vector(forward_axis, "forward_axis")
+        body_up = as_unit_vector(up_axis, "up_axis")
         if abs(float(np.dot(forward, body_up))) > 1e-9:
             raise ValueError(
                 "`forward_axis` and `up_axis` must be perpendicular, got "
@@ -243,9 +219,8 @@ class FrameTable:
         empty = read_only(np.empty((0, 3)))
         self._bounds, self._helpers = read_only(np.empty((0, 2))), empty
         self._series, self._offsets = read_only(np.empty(0)), read_only(np.zeros(1, np.int64))
-        self._node_distances = read_only(np.empty(0))
-        self._node_positions = self._node_tangents = self._node_normals = empty
-        self._twist, self._exact = read_only(np.empty(0)), read_only(np.empty(0, dtype=bool))
+        self._nodes = read_only(np.empty((0, _frame_math.NODE_WIDTH)))
+        self._steps = read_only(np.empty((0, _frame_math.STEP_WIDTH)))
         if self._mode == "rotation_minimizing":
             self._build_pieces(bound)
         else:
@@ -255,11 +230,18 @@ class FrameTable:
         nodes = build_nodes(
             self._table, self._mode, self._up, self._curvature_threshold, tolerance, max_turn
         )
-        self._node_distances = read_only(nodes.distances)
-        self._node_positions = read_only(nodes.positions)
-        self._node_tangents = read_only(nodes.tangents)
-        self._node_normals = read_only(nodes.normals)
-        self._twist, self._exact = read_only(nodes.twist), read_only(nodes.exact)
+        table = np.empty((nodes.distances.size, _frame_math.NODE_WIDTH))
+        table[:, _frame_math.NODE_DISTANCE] = nodes.distances
+        for column, values in (
+            (_frame_math.NODE_POSITION, nodes.positions),
+            (_frame_math.NODE_TANGENT, nodes.tangents),
+            (_frame_math.NODE_NORMAL, nodes.normals),
+        ):
+            table[:, column : column + 3] = values
+        steps = np.empty((nodes.twist.size, _frame_math.STEP_WIDTH))
+        steps[:, _frame_math.STEP_TWIST] = nodes.twist
+        steps[:, _frame_math.STEP_EXACT] = nodes.exact
+        self._nodes, self._steps = read_only(table), read_only(steps)
         self._max_error, self._curvature_threshold = nodes.max_error, nodes.curvature_threshold
         self._holonomy = 0.0
 
@@ -340,14 +322,13 @@ class FrameTable:
     def _size_text(self) -> str:
         if self._mode == "rotation_minimizing":
             return f"pieces={self._bounds.shape[0]}"
-        return f"nodes={self._node_distances.size}"
+        return f"nodes={self._nodes.shape[0]}"
 
     # -- queries -------------------------------------------------------------------------------
 
-    @property
-    def holonomy(self) -> float:
-        """Angle (radians, about the tangent at the start) that closes the loop; 0 if open."""
-        return self._holonomy
+    holonomy: ReadOnly[float] = ReadOnly(
+        "Angle (radians, about the tangent at the start) that closes the loop; 0 if open."
+    )
 
     @property
     def max_error(self) -> float:
@@ -367,51 +348,57 @@ class FrameTable:
     def nbytes(self) -> int:
         """Bytes of the arrays this frame table holds (not counting its arc-length table)."""
         arrays = (
-            self._bounds, self._helpers, self._series, self._offsets, self._node_distances,
-            self._node_positions, self._node_tangents, self._node_normals, self._twist,
-            self._exact, self._body, self._up,
+            self._bounds, self._helpers, self._series, self._offsets, self._nodes, self._steps,
+            self._body, self._up,
         )  # fmt: skip
         return sum(int(a.nbytes) for a in arrays)
 
     @property
-    def mode(self) -> str:
-        """The frame mode."""
-        return self._mode
+    def node_distances(self) -> FloatArray:
+        """Read-only distances of the frame nodes (Frenet and up-vector modes; empty otherwise)."""
+        return self._nodes[:, _frame_math.NODE_DISTANCE]
 
-    @property
-    def table(self) -> ArcLengthTable:
-        """The arc-length table these frames follow."""
-        return self._table
+    mode: ReadOnly[str] = ReadOnly("The frame mode.")
 
-    @property
-    def body_axes(self) -> FloatArray:
-        """The body's forward, up and side axes as the columns of a read-only (3, 3) array."""
-        return self._body
+    table: ReadOnly[ArcLengthTable] = ReadOnly("The arc-length table these frames follow.")
 
-    def frames_by_distance(self, d: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+    body_axes: ReadOnly[FloatArray] = ReadOnly(
+        "The body's forward, up and side axes as the columns of a read-only (3, 3) array.",
+        slot="_body",
+    )
+
+    def frames_by_distance(
+        self, d: npt.ArrayLike, out_of_range: OutOfRange | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Tangent, normal and binormal at distances ``d``.
 
         Parameters
         ----------
         d : array_like, shape (...)
-            Distances along the curve (wrapped on closed curves, clamped on open ones).
+            Distances along the curve (wrapped on closed curves).
+        out_of_range : {"clamp", "error"}, optional
+            Override the frame table's policy for distances outside an open curve.
 
         Returns
         -------
         tangent, normal, binormal : ndarray, shape (..., 3)
             A right-handed orthonormal frame at each distance, roll included.
         """
-        frames, _, shape = self._query(d)
+        frames, _, shape = self._query(d, out_of_range)
         tangents, normals, binormals = (frames[:, k].reshape(*shape, 3) for k in range(3))
         return tangents, normals, binormals
 
-    def orientation_by_distance(self, d: npt.ArrayLike) -> FloatArray:
+    def orientation_by_distance(
+        self, d: npt.ArrayLike, out_of_range: OutOfRange | None = None
+    ) -> FloatArray:
         """Scalar-first unit quaternions ``(w, x, y, z)`` of the body at distances ``d``.
 
         Parameters
         ----------
         d : array_like, shape (...)
             Distances along the curve.
+        out_of_range : {"clamp", "error"}, optional
+            As for :meth:`frames_by_distance`.
 
         Returns
         -------
@@ -419,10 +406,12 @@ class FrameTable:
             Rotations taking ``forward_axis`` to the tangent and ``up_axis`` to the normal, in
             canonical sign (``w >= 0``).
         """
-        _, quaternions, shape = self._query(d)
+        _, quaternions, shape = self._query(d, out_of_range)
         return quaternions.reshape(*shape, 4)
 
-    def _query(self, d: npt.ArrayLike) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
+    def _query(
+        self, d: npt.ArrayLike, out_of_range: OutOfRange | None
+    ) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
         """Frames (m, 3, 3), quaternions (m, 4) and the shape of ``d``, by the query kernel.
 
         From the node before each distance: one double-reflection step to the exact tangent
@@ -430,7 +419,12 @@ class FrameTable:
         mode's own normal where its rule holds, then the roll and the holonomy's share.
         """
         table = self._table
+        clamp = self._clamp
+        if out_of_range is not None:
+            clamp = check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp"
         if type(d) is float and math.isfinite(d):  # one distance from game code: scalar paths
+            if not (clamp or self._closed or 0.0 <= d <= self._length):
+                self._raise_outside(np.array([d]))
             x = (
                 min(d % self._length, self._length)
                 if self._closed
@@ -451,6 +445,8 @@ class FrameTable:
             if self._closed:
                 flat = np.minimum(flat % self._length, self._length)
             else:
+                if not clamp:
+                    self._raise_outside(flat)
                 flat = np.clip(flat, 0.0, self._length)
             positions = table.sample_by_distance(flat)
             tangents = table.sample_by_distance(flat, nu=1)
@@ -473,115 +469,34 @@ class FrameTable:
             )  # fmt: skip
             return frames, quaternions, shape
         _frames_kernels.query_frames(
-            self._node_distances, self._node_positions, self._node_tangents,
-            self._node_normals, self._twist, self._exact, _MODE_CODES[self._mode], self._up,
+            self._nodes, self._steps, _MODE_CODES[self._mode], self._up,
             self._curvature_threshold or 0.0, flat, positions, tangents, curvatures, angles,
             self._body, frames, quaternions,
         )  # fmt: skip
         return frames, quaternions, shape
 
-    def transform_by_distance(self, d: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
+    def transform_by_distance(
+        self, d: npt.ArrayLike, out_of_range: OutOfRange | None = None
+    ) -> tuple[FloatArray, FloatArray]:
         """Position ``(..., 3)`` and scalar-first orientation ``(..., 4)`` at distances ``d``.
 
-        The car's transform per frame, in one call.
+        The car's transform per frame, in one call; ``out_of_range`` as for
+        :meth:`frames_by_distance`.
         """
         distances = as_float_array(d, "d")
-        return self._table.sample_by_distance(distances), self.orientation_by_distance(distances)
+        orientation = self.orientation_by_distance(distances, out_of_range)
+        return self._table.sample_by_distance(distances, out_of_range="clamp"), orientation
+
+    def _raise_outside(self, flat: FloatArray) -> None:
+        """Refuse distances outside an open curve (``out_of_range="error"``), naming the first."""
+        outside = np.flatnonzero((flat < 0.0) | (flat > self._length))
+        if outside.size:
+            raise ValueError(
+                f"`d` must lie in [0, {self._length!r}] on this open curve with "
+                f"out_of_range='error', got {float(flat[outside[0]])!r} at index {int(outside[0])}"
+            )
 
 
 def _rmf_rounding(pieces: int) -> float:
     """Allowance for the rounding of the rotation-minimizing angle over ``pieces`` pieces."""
     return 16.0 * _frame_math.EPS * (1.0 + math.sqrt(pieces))
-
-
-def frame_table(table: ArcLengthTable, **options: Any) -> FrameTable:
-    """The :class:`FrameTable` of ``table`` with ``options``, built once and kept with the table.
-
-    Options as for :class:`FrameTable`; defaults are filled in, so ``frame_table(table)`` and
-    ``frame_table(table, up=(0, 0, 1))`` share one frame table. Options with array values
-    (``roll``) are not cached. The table keeps at most :data:`hermite._cache.MAX_DERIVED` (8)
-    frame tables, the least recently used dropped first, and threads asking at once share one
-    build. A kept frame table's ``table`` is an equal twin of ``table``
-    (``frame_table(table).table == table``) that shares its buffer, so nothing forms a
-    reference cycle.
-
-    Examples
-    --------
-    >>> from hermite import ArcLengthTable, catmull_rom
-    >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]))
-    >>> frame_table(table) is frame_table(table, mode="rotation_minimizing")
-    True
-    """
-    if not isinstance(table, ArcLengthTable):
-        raise TypeError(f"`table` must be an ArcLengthTable, got {type(table).__name__}")
-    try:  # defaults filled in, so frame_table(t) and frame_table(t, up=(0, 0, 1)) share one
-        bound = _frame_table_signature().bind(table, **options)
-        bound.apply_defaults()
-        key: tuple[object, ...] | None = (
-            "FrameTable",
-            *sorted((k, _hashable(v)) for k, v in bound.arguments.items() if k != "table"),
-        )
-        hash(key)
-    except TypeError:  # an unknown option (FrameTable names it) or an unhashable value
-        key = None
-    if key is None:
-        return FrameTable(table, **options)
-    return table.derived(key, lambda twin: FrameTable(twin, **options))
-
-
-def orientation_by_distance(table: ArcLengthTable, d: npt.ArrayLike, **options: Any) -> FloatArray:
-    """Scalar-first quaternions ``(..., 4)`` of the path's frames at distances ``d``.
-
-    One call for game code: ``frame_table(table, **options).orientation_by_distance(d)``.
-
-    Parameters
-    ----------
-    table : ArcLengthTable
-        The path, a 3D curve.
-    d : array_like, shape (...)
-        Distances along the curve.
-    **options
-        As for :class:`FrameTable` (``mode``, default ``"rotation_minimizing"``; ``up``,
-        ``forward_axis``, ``up_axis``, ``roll``, ...).
-
-    Returns
-    -------
-    ndarray, shape (..., 4)
-        Unit quaternions ``(w, x, y, z)`` taking the body's axes onto the frames.
-
-    Examples
-    --------
-    >>> from hermite import ArcLengthTable, catmull_rom
-    >>> line = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [0.0, 5.0, 0.0]]))
-    >>> orientation_by_distance(line, 2.0).round(12)  # +X forward turned onto +Y
-    array([0.70710678, 0.        , 0.        , 0.70710678])
-    """
-    return frame_table(table, **options).orientation_by_distance(d)
-
-
-def transform_by_distance(
-    table: ArcLengthTable, d: npt.ArrayLike, **options: Any
-) -> tuple[FloatArray, FloatArray]:
-    """Positions ``(..., 3)`` and scalar-first quaternions ``(..., 4)`` at distances ``d``.
-
-    The per-frame transform of an object moving along the path; ``options`` as for
-    :func:`orientation_by_distance`.
-    """
-    return frame_table(table, **options).transform_by_distance(d)
-
-
-@functools.cache
-def _frame_table_signature() -> inspect.Signature:
-    return inspect.signature(FrameTable)
-
-
-def _hashable(value: object) -> object:
-    """Tuples for small array-likes (axes, up vectors), so frame options can key a cache."""
-    if isinstance(value, list | tuple | np.ndarray):
-        try:
-            array = np.asarray(value)
-        except (TypeError, ValueError):  # ragged: left unhashable, so not cached
-            return [value]
-        if array.dtype.kind in "biuf" and array.ndim == 1:
-            return tuple(float(x) for x in array)
-    return value

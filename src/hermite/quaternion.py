@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
+from hermite._deprecation import warn_renamed
+from hermite._frame_math import matrix_quaternions
 from hermite._validation import FloatArray, as_float_array, scaled_norm, unit_rows
 
 if TYPE_CHECKING:
@@ -266,7 +268,8 @@ def from_matrix(matrix: npt.ArrayLike) -> FloatArray:
 
     Uses the largest of the four squared components to divide by (Shepperd's choice), so it is
     accurate for every rotation, including half turns. Matrices must be orthonormal with
-    determinant +1 to 1e-6.
+    determinant +1 to 1e-6. The sign is :func:`canonical`'s: ``w > 0``, or on a tie the first
+    nonzero of x, y, z positive.
 
     Examples
     --------
@@ -279,50 +282,23 @@ def from_matrix(matrix: npt.ArrayLike) -> FloatArray:
     gram = np.einsum("...ki,...kj->...ij", m, m)
     if not np.allclose(gram, np.eye(3), atol=1e-6) or np.any(np.linalg.det(m) < 0.0):
         raise ValueError("`matrix` must be a rotation: orthonormal with determinant +1")
-    return rotation_matrix_to_quaternion(m)
+    return _matrix_quaternions(m)
+
+
+def _matrix_quaternions(m: FloatArray) -> FloatArray:
+    """:func:`hermite._frame_math.matrix_quaternions` for any leading shape ``(..., 3, 3)``."""
+    result: FloatArray = matrix_quaternions(m.reshape(-1, 3, 3)).reshape((*m.shape[:-2], 4))
+    return result
 
 
 def rotation_matrix_to_quaternion(m: FloatArray) -> FloatArray:
-    """:func:`from_matrix` without its input checks, for matrices known to be rotations.
+    """Deprecated: :func:`from_matrix`, which checks its input; removed in hermite 0.3.
 
-    Parameters
-    ----------
-    m : ndarray, shape (..., 3, 3)
-        Float64 rotation matrices (orthonormal, determinant +1).
-
-    Returns
-    -------
-    ndarray, shape (..., 4)
-        Unit scalar-first quaternions in canonical sign.
+    Returns :func:`from_matrix`'s result without its checks, for matrices ``(..., 3, 3)``
+    known to be rotations.
     """
-    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
-    # 4 w^2, 4 x^2, 4 y^2, 4 z^2 from the diagonal
-    squares = np.stack(
-        [
-            1.0 + trace,
-            1.0 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
-            1.0 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2],
-            1.0 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2],
-        ],
-        axis=-1,
-    )
-    pick = np.argmax(squares, axis=-1)
-    # each row: 4 q_pick * (w, x, y, z) from sums and differences of off-diagonal entries
-    candidates = np.stack(
-        [
-            np.stack([squares[..., 0], m[..., 2, 1] - m[..., 1, 2],
-                      m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]], -1),
-            np.stack([m[..., 2, 1] - m[..., 1, 2], squares[..., 1],
-                      m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0]], -1),
-            np.stack([m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0],
-                      squares[..., 2], m[..., 1, 2] + m[..., 2, 1]], -1),
-            np.stack([m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0],
-                      m[..., 1, 2] + m[..., 2, 1], squares[..., 3]], -1),
-        ],
-        axis=-2,
-    )  # fmt: skip
-    chosen = np.take_along_axis(candidates, pick[..., np.newaxis, np.newaxis], axis=-2)[..., 0, :]
-    return canonical(normalize(chosen))
+    warn_renamed("quaternion.rotation_matrix_to_quaternion(m)", "quaternion.from_matrix(m)")
+    return _matrix_quaternions(np.asarray(m, dtype=np.float64))
 
 
 def from_axis_angle(axis: npt.ArrayLike, angle: npt.ArrayLike) -> FloatArray:

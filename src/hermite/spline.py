@@ -9,21 +9,32 @@ and the last segment also owns ``u = n_segments``. Tangents are derivatives with
 (equivalently ``t``), so a segment's Bezier handles are ``P + T / 3`` and ``P1 - T1 / 3``.
 
 Outside ``[0, n_segments]`` a closed spline is periodic. An open spline raises ``ValueError``
-unless ``extrapolate=True``, in which case the first and last cubics are continued.
+(``out_of_range="error"``, the default), evaluates at the nearest end (``"clamp"``) or continues
+the first and last cubics (``"extrapolate"``); the tables take the same keyword.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Hashable
-from typing import TYPE_CHECKING, Literal, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
 from hermite import _spline_kernels
-from hermite._cache import DerivedCache
+from hermite._attributes import ReadOnly
+from hermite._bezier import hermite_from_bezier
+from hermite._cache import DerivedCache, twin
+from hermite._deprecation import (
+    DEFAULT_OUT_OF_RANGE,
+    keyword_only_options,
+    resolve_out_of_range,
+    warn_renamed,
+)
 from hermite._validation import (
     FloatArray,
+    SplineOutOfRange,
     as_float_array,
     as_points,
     check_derivative_order,
@@ -87,26 +98,15 @@ class HermiteSpline:
         handles or non-uniform parameterisations.
     closed : bool, default False
         Add a segment from the last point back to the first and make ``u`` periodic.
-    extrapolate : bool, default False
-        For an open spline, continue the end cubics outside ``[0, n_segments]`` instead of raising
-        ``ValueError``. Closed splines always wrap.
+    out_of_range : {"error", "clamp", "extrapolate"}, default "error"
+        What an open spline does with ``u`` outside ``[0, n_segments]``: raise ``ValueError``,
+        evaluate values and derivatives at ``u`` clipped to the domain, or continue the end
+        cubics. Closed splines always wrap. Each call can override it.
+    extrapolate : bool, optional
+        Deprecated (removed in hermite 0.3): ``True`` is ``out_of_range="extrapolate"``,
+        ``False`` is ``out_of_range="error"``. Giving both is a ``TypeError``.
 
-    Attributes
-    ----------
-    points : ndarray, shape (n, dim)
-        Read-only copy of the knots.
-    segment_tangents : ndarray, shape (n_segments, 2, dim)
-        Read-only outgoing and incoming tangent of each segment.
-    coefficients : ndarray, shape (n_segments, 4, dim)
-        Read-only ascending power-basis coefficients of each segment in its local ``t``.
-    n_segments : int
-        Number of cubic segments; the parameter domain is ``[0, n_segments]``.
-    dim : int
-        Dimension of the points.
-    closed : bool
-        Whether the curve loops back to its first point.
-    extrapolate : bool
-        Whether an open spline accepts ``u`` outside its domain.
+    The read-only properties below give the knots, tangents, coefficients and options back.
 
     Examples
     --------
@@ -118,6 +118,8 @@ class HermiteSpline:
     >>> spline([0.0, 1.0], nu=1)
     array([[ 0.,  1.],
            [ 0., -1.]])
+    >>> spline(1.5, out_of_range="clamp")  # the end point
+    array([1., 0.])
     """
 
     __slots__ = (
@@ -125,23 +127,27 @@ class HermiteSpline:
         "_closed",
         "_coefficients",
         "_end",
-        "_extrapolate",
         "_memo",
+        "_out_of_range",
         "_points",
         "_segment_tangents",
     )
 
+    @keyword_only_options("closed", "extrapolate")
     def __init__(
         self,
         points: npt.ArrayLike,
         tangents: npt.ArrayLike,
+        *,
         closed: bool = False,
-        extrapolate: bool = False,
+        out_of_range: SplineOutOfRange = DEFAULT_OUT_OF_RANGE,
+        extrapolate: bool | None = None,
     ) -> None:
         knots = as_points(points, "points")
         slopes = as_float_array(tangents, "tangents")
         closed = check_flag(closed, "closed")
-        extrapolate = check_flag(extrapolate, "extrapolate")
+        # user -> keyword_only_options' wrapper -> here -> resolve -> warn_renamed
+        mode = resolve_out_of_range(out_of_range, extrapolate, "HermiteSpline", stacklevel=5)
         n, dim = knots.shape
         n_segments = n if closed else n - 1
         if slopes.shape == (n, dim):
@@ -161,7 +167,7 @@ class HermiteSpline:
         self._segment_tangents = read_only(np.ascontiguousarray(segment_tangents))
         self._coefficients = read_only(np.ascontiguousarray(coefficients))
         self._closed = bool(closed)
-        self._extrapolate = bool(extrapolate)
+        self._out_of_range = mode
         self._end = _last_knot(self._points, self._segment_tangents, self._closed)
         self._memo = DerivedCache()  # values derived by the layers above: see derived()
 
@@ -220,7 +226,7 @@ class HermiteSpline:
         )
         spline._points = read_only(knots_all)
         spline._closed = self._closed
-        spline._extrapolate = self._extrapolate
+        spline._out_of_range = self._out_of_range
         spline._end = _last_knot(spline._points, spline._segment_tangents, spline._closed)
         spline._memo = DerivedCache()
         return spline
@@ -242,26 +248,19 @@ class HermiteSpline:
         >>> spline.derived("ends", lambda s: s([0.0, 1.0])).tolist()
         [[0.0], [1.0]]
         """
-        return self._memo.get(key, lambda: build(self._twin()))
-
-    def _twin(self) -> HermiteSpline:
-        """An equal spline sharing this one's read-only arrays, with a cache of its own.
-
-        Objects cached in this spline's memo are built on the twin, so they do not refer back
-        to this spline: dropping its last reference frees it at once, with no cycle to collect.
-        """
-        twin = object.__new__(HermiteSpline)
-        for name in HermiteSpline.__slots__:
-            if name not in ("__weakref__", "_memo"):
-                object.__setattr__(twin, name, getattr(self, name))
-        twin._memo = DerivedCache()
-        return twin
+        return self._memo.get(key, lambda: build(twin(self)))
 
     # -- construction from other forms ---------------------------------------------------------
 
     @classmethod
+    @keyword_only_options("closed", "extrapolate")
     def from_bezier(
-        cls, control_points: npt.ArrayLike, closed: bool = False, extrapolate: bool = False
+        cls,
+        control_points: npt.ArrayLike,
+        *,
+        closed: bool = False,
+        out_of_range: SplineOutOfRange = DEFAULT_OUT_OF_RANGE,
+        extrapolate: bool | None = None,
     ) -> HermiteSpline:
         """Build a spline from cubic Bezier segments.
 
@@ -274,8 +273,10 @@ class HermiteSpline:
             must end where the first begins.
         closed : bool, default False
             Whether the segments form a loop.
-        extrapolate : bool, default False
+        out_of_range : {"error", "clamp", "extrapolate"}, default "error"
             As for :class:`HermiteSpline`.
+        extrapolate : bool, optional
+            Deprecated, as for :class:`HermiteSpline`.
 
         Returns
         -------
@@ -291,57 +292,24 @@ class HermiteSpline:
         """
         control = as_float_array(control_points, "control_points")
         closed = check_flag(closed, "closed")
-        if (
-            control.ndim != 3
-            or control.shape[1] != 4
-            or min(control.shape[0], control.shape[2]) < 1
-        ):
-            raise ValueError(
-                "`control_points` must have shape (n_segments, 4, dim) with n_segments >= 1 "
-                f"and dim >= 1, got shape {control.shape}"
-            )
-        starts, ends = control[:, 0], control[:, 3]
-        following = np.roll(starts, -1, axis=0) if closed else starts[1:]
-        preceding = ends if closed else ends[:-1]
-        extent = float(np.max(np.abs(control))) or 1.0
-        with np.errstate(over="ignore", invalid="ignore"):  # huge values: checked below
-            gap = np.abs(following - preceding).max(initial=0.0)
-            handles = np.stack([3.0 * (control[:, 1] - starts), 3.0 * (ends - control[:, 2])], 1)
-        if not np.isfinite(handles).all():
-            raise ValueError(
-                f"`control_points` are too large: the tangents overflow float64 "
-                f"(largest magnitude {extent:.3g})"
-            )
-        if gap > 1e-12 * extent:
-            raise ValueError(
-                "`control_points` segments must join: a segment's last point must equal the "
-                f"next segment's first point{' (and the last the first)' if closed else ''}, "
-                f"largest gap {gap:.3g}"
-            )
-        points = starts if closed else np.concatenate([starts, ends[-1:]])
-        if closed and points.shape[0] < 2:
-            raise ValueError("`control_points` of a closed spline need at least 2 segments")
+        mode = resolve_out_of_range(out_of_range, extrapolate, "HermiteSpline.from_bezier", 5)
+        points, handles = hermite_from_bezier(control, closed)
         try:
-            return cls(points, handles, closed=closed, extrapolate=extrapolate)
+            return cls(points, handles, closed=closed, out_of_range=mode)
         except ValueError as error:  # report it against the argument the caller gave
             raise ValueError(f"`control_points` give no valid spline: {error}") from None
 
     # -- properties ----------------------------------------------------------------------------
 
-    @property
-    def points(self) -> FloatArray:
-        """Read-only knots, shape ``(n, dim)``."""
-        return self._points
+    points: ReadOnly[FloatArray] = ReadOnly("Read-only knots, shape ``(n, dim)``.")
 
-    @property
-    def segment_tangents(self) -> FloatArray:
-        """Read-only outgoing (``[:, 0]``) and incoming (``[:, 1]``) tangents per segment."""
-        return self._segment_tangents
+    segment_tangents: ReadOnly[FloatArray] = ReadOnly(
+        "Read-only outgoing (``[:, 0]``) and incoming (``[:, 1]``) tangents per segment."
+    )
 
-    @property
-    def coefficients(self) -> FloatArray:
-        """Read-only power-basis coefficients, shape ``(n_segments, 4, dim)``."""
-        return self._coefficients
+    coefficients: ReadOnly[FloatArray] = ReadOnly(
+        "Read-only power-basis coefficients, shape ``(n_segments, 4, dim)``."
+    )
 
     @property
     def n_segments(self) -> int:
@@ -353,20 +321,30 @@ class HermiteSpline:
         """Dimension of the points."""
         return int(self._points.shape[1])
 
+    closed: ReadOnly[bool] = ReadOnly(
+        "Whether the spline loops back to its first point (periodic in ``u``)."
+    )
+
     @property
-    def closed(self) -> bool:
-        """Whether the spline loops back to its first point (periodic in ``u``)."""
-        return self._closed
+    def out_of_range(self) -> SplineOutOfRange:
+        """``"error"``, ``"clamp"`` or ``"extrapolate"``: an open spline's ``u`` outside."""
+        return self._out_of_range
 
     @property
     def extrapolate(self) -> bool:
-        """Whether an open spline accepts parameters outside ``[0, n_segments]``."""
-        return self._extrapolate
+        """Deprecated: whether :attr:`out_of_range` is ``"extrapolate"``; removed in 0.3."""
+        warn_renamed("HermiteSpline.extrapolate", "HermiteSpline.out_of_range == 'extrapolate'")
+        return self._out_of_range == "extrapolate"
 
     # -- evaluation ----------------------------------------------------------------------------
 
     def __call__(
-        self, u: npt.ArrayLike, nu: int = 0, extrapolate: bool | None = None
+        self,
+        u: npt.ArrayLike,
+        nu: int = 0,
+        out_of_range: SplineOutOfRange | None = None,
+        *,
+        extrapolate: bool | None = None,
     ) -> FloatArray:
         """Evaluate the spline or its ``nu``-th derivative with respect to ``u``.
 
@@ -376,8 +354,11 @@ class HermiteSpline:
             Global parameters in ``[0, n_segments]`` (any real value for closed splines).
         nu : int, default 0
             Derivative order, 0 to 3.
+        out_of_range : {"error", "clamp", "extrapolate"}, optional
+            Override the spline's :attr:`out_of_range` for this call (None keeps it).
         extrapolate : bool, optional
-            Override the spline's ``extrapolate`` setting for this call.
+            Deprecated (removed in hermite 0.3): ``True`` is ``out_of_range="extrapolate"``,
+            ``False`` is ``out_of_range="error"``.
 
         Returns
         -------
@@ -387,31 +368,46 @@ class HermiteSpline:
         Raises
         ------
         ValueError
-            If ``u`` holds NaN or infinity, or, for an open spline without extrapolation, a
-            value outside ``[0, n_segments]``.
+            If ``u`` holds NaN or infinity, or, on an open spline, a value outside
+            ``[0, n_segments]`` with ``"error"`` or one the cubic overflows at with
+            ``"extrapolate"``.
         """
         order = check_derivative_order(nu)
         params = as_float_array(u, "u")
-        allow_outside = (
-            self._extrapolate if extrapolate is None else check_flag(extrapolate, "extrapolate")
-        )
-        if not self._closed and not allow_outside and params.size:
+        if out_of_range is None and extrapolate is None:
+            mode = self._out_of_range
+        else:
+            mode = self._call_out_of_range(out_of_range, extrapolate)
+        if not self._closed and mode != "extrapolate" and params.size:
             low, high = float(params.min()), float(params.max())
             if low < 0.0 or high > self.n_segments:
-                bad = low if low < 0.0 else high
-                raise ValueError(
-                    f"`u` must lie in [0, {self.n_segments}] for this open spline "
-                    f"(pass extrapolate=True to continue the end segments), got {bad!r}"
-                )
+                if mode == "error":
+                    bad = low if low < 0.0 else high
+                    raise ValueError(
+                        f"`u` must lie in [0, {self.n_segments}] for this open spline with "
+                        "out_of_range='error' (pass out_of_range='clamp' or 'extrapolate' to "
+                        f"accept it), got {bad!r}"
+                    )
+                np.clip(params, 0.0, float(self.n_segments), out=params)  # our own copy
         with np.errstate(over="ignore", invalid="ignore"):  # JIT off: NumPy scalars warn
             values = _spline_kernels.spline_evaluate(
                 self._coefficients, self._end, params.reshape(-1), order, self._closed
             )
-        if allow_outside and not np.isfinite(values).all():
+        if mode == "extrapolate" and not np.isfinite(values).all():
             raise ValueError(
                 "`u` is too far outside the domain: the extrapolated cubic overflows float64"
             )
         return values.reshape((*params.shape, self.dim))
+
+    @staticmethod
+    def _call_out_of_range(out_of_range: object, extrapolate: object) -> SplineOutOfRange:
+        """A call's option; a flag in its place is 0.1's ``spline(u, nu, extrapolate)``."""
+        if isinstance(out_of_range, bool | np.bool_) and extrapolate is None:
+            out_of_range, extrapolate = DEFAULT_OUT_OF_RANGE, bool(out_of_range)
+        elif out_of_range is None:
+            out_of_range = DEFAULT_OUT_OF_RANGE  # `extrapolate` alone
+        # user -> __call__ -> here -> resolve -> warn_renamed
+        return resolve_out_of_range(out_of_range, extrapolate, "spline", stacklevel=5)
 
     # -- conversion ----------------------------------------------------------------------------
 
@@ -441,8 +437,10 @@ class HermiteSpline:
         scipy.interpolate.PPoly
             Coefficients of shape ``(4, n_segments, dim)`` (descending powers, as scipy stores
             them), or ``(4, n_segments)`` for a 1-D spline, which gives a scalar-valued PPoly
-            whose ``roots()`` and ``solve()`` work; ``extrapolate`` is ``"periodic"`` for
-            closed splines, else this spline's setting.
+            whose ``roots()`` and ``solve()`` work. Its ``extrapolate`` is ``"periodic"`` for
+            closed splines; for open ones it is True with ``out_of_range="extrapolate"`` and
+            False otherwise (scipy has no clamping, so outside the domain a PPoly of a
+            ``"clamp"`` or ``"error"`` spline gives NaN).
 
         Examples
         --------
@@ -456,30 +454,32 @@ class HermiteSpline:
         descending = np.ascontiguousarray(self._coefficients[:, ::-1].transpose(1, 0, 2))
         if self.dim == 1:  # a scalar-valued PPoly, so that roots() and solve() work
             descending = np.ascontiguousarray(descending[..., 0])
-        mode: bool | Literal["periodic"] = "periodic" if self._closed else self._extrapolate
+        mode: bool | Literal["periodic"] = (
+            "periodic" if self._closed else self._out_of_range == "extrapolate"
+        )
         return PPoly(descending, breakpoints, extrapolate=mode)
 
     def __repr__(self) -> str:
+        option = "" if self._out_of_range == "error" else f", out_of_range={self._out_of_range!r}"
         return (
             f"HermiteSpline(n_points={self._points.shape[0]}, dim={self.dim}, "
-            f"n_segments={self.n_segments}, closed={self._closed})"
+            f"n_segments={self.n_segments}, closed={self._closed}{option})"
         )
 
     # -- value semantics: immutable, so equal data means equal splines -------------------------
 
-    def __reduce__(self) -> tuple[type[HermiteSpline], tuple[FloatArray, FloatArray, bool, bool]]:
-        # rebuilt through the constructor: read-only arrays, a fresh memo
-        return (
-            HermiteSpline,
-            (self._points, self._segment_tangents, self._closed, self._extrapolate),
-        )
+    def __reduce__(self) -> tuple[Callable[..., HermiteSpline], tuple[FloatArray, FloatArray]]:
+        # rebuilt through the constructor, options by keyword (no deprecation warning on
+        # loading): read-only arrays, a fresh memo
+        options: dict[str, Any] = {"closed": self._closed, "out_of_range": self._out_of_range}
+        return functools.partial(HermiteSpline, **options), (self._points, self._segment_tangents)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, HermiteSpline):
             return NotImplemented
         return (
             self._closed == other._closed
-            and self._extrapolate == other._extrapolate
+            and self._out_of_range == other._out_of_range
             and self._points.shape == other._points.shape
             and bool(np.array_equal(self._points, other._points))
             and bool(np.array_equal(self._segment_tangents, other._segment_tangents))
@@ -490,7 +490,7 @@ class HermiteSpline:
         return hash(
             (
                 self._closed,
-                self._extrapolate,
+                self._out_of_range,
                 self._points.shape,
                 (self._points + 0.0).tobytes(),
                 (self._segment_tangents + 0.0).tobytes(),

@@ -36,8 +36,10 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from hermite._deprecation import DEFAULT_OUT_OF_RANGE, keyword_only_options, resolve_out_of_range
 from hermite._validation import (
     FloatArray,
+    SplineOutOfRange,
     as_float_array,
     as_points,
     as_real,
@@ -156,14 +158,17 @@ def _check_finite_tangents(tangents: FloatArray, inputs: str) -> None:
         )
 
 
+@keyword_only_options("alpha", "tension", "closed", "end", "end_tangents", "extrapolate")
 def catmull_rom(
     points: npt.ArrayLike,
+    *,
     alpha: float = 0.5,
     tension: float = 0.0,
     closed: bool = False,
     end: str | None = None,
     end_tangents: npt.ArrayLike | None = None,
-    extrapolate: bool = False,
+    out_of_range: SplineOutOfRange = DEFAULT_OUT_OF_RANGE,
+    extrapolate: bool | None = None,
 ) -> HermiteSpline:
     """A Catmull-Rom spline through ``points``: uniform, centripetal, chordal or in between.
 
@@ -183,8 +188,12 @@ def catmull_rom(
         End condition of an open spline (see the module notes); default ``"extrapolate"``.
     end_tangents : array_like, shape (2, dim), optional
         Start and end tangents (with respect to ``u``) for ``end="clamped"``, used as given.
-    extrapolate : bool, default False
-        Passed to :class:`HermiteSpline`.
+    out_of_range : {"error", "clamp", "extrapolate"}, default "error"
+        What the spline does with ``u`` outside its domain, as for :class:`HermiteSpline`
+        (unrelated to ``end="extrapolate"``, which shapes the end segments).
+    extrapolate : bool, optional
+        Deprecated (removed in hermite 0.3): ``True`` is ``out_of_range="extrapolate"``,
+        ``False`` is ``out_of_range="error"``.
 
     Returns
     -------
@@ -210,6 +219,8 @@ def catmull_rom(
     """
     knots = as_points(points)
     closed = check_flag(closed, "closed")
+    # user -> keyword_only_options' wrapper -> here -> resolve -> warn_renamed
+    mode = resolve_out_of_range(out_of_range, extrapolate, "catmull_rom", stacklevel=5)
     exponent = check_unit_interval(alpha, "alpha")
     scale = 1.0 - as_real(tension, "tension")
     condition, given = _validate_end(end, end_tangents, closed, knots.shape[1])
@@ -219,7 +230,7 @@ def catmull_rom(
     if exponent > 0.0 and not np.isfinite(tangents).all():
         _check_knot_spacing(knots, exponent)
     _check_finite_tangents(tangents, "`points` and `tension`")
-    return HermiteSpline(knots, tangents, closed=closed, extrapolate=extrapolate)
+    return HermiteSpline(knots, tangents, closed=closed, out_of_range=mode)
 
 
 def _catmull_rom_tangents(
@@ -321,15 +332,20 @@ def _per_point(value: npt.ArrayLike, name: str, n: int) -> FloatArray:
     return array[:, np.newaxis]
 
 
+@keyword_only_options(
+    "tension", "continuity", "bias", "closed", "end", "end_tangents", "extrapolate"
+)
 def kochanek_bartels(
     points: npt.ArrayLike,
+    *,
     tension: npt.ArrayLike = 0.0,
     continuity: npt.ArrayLike = 0.0,
     bias: npt.ArrayLike = 0.0,
     closed: bool = False,
     end: str | None = None,
     end_tangents: npt.ArrayLike | None = None,
-    extrapolate: bool = False,
+    out_of_range: SplineOutOfRange = DEFAULT_OUT_OF_RANGE,
+    extrapolate: bool | None = None,
 ) -> HermiteSpline:
     """A Kochanek-Bartels (TCB) spline through ``points`` on the uniform parameterisation.
 
@@ -351,8 +367,10 @@ def kochanek_bartels(
         End condition of an open spline, as in :func:`catmull_rom`.
     end_tangents : array_like, shape (2, dim), optional
         Start and end tangents for ``end="clamped"``.
-    extrapolate : bool, default False
-        Passed to :class:`HermiteSpline`.
+    out_of_range : {"error", "clamp", "extrapolate"}, default "error"
+        As for :func:`catmull_rom`.
+    extrapolate : bool, optional
+        Deprecated, as for :func:`catmull_rom`.
 
     Returns
     -------
@@ -368,6 +386,7 @@ def kochanek_bartels(
     """
     knots = as_points(points)
     closed = check_flag(closed, "closed")
+    mode = resolve_out_of_range(out_of_range, extrapolate, "kochanek_bartels", stacklevel=5)
     n = knots.shape[0]
     t = _per_point(tension, "tension", n)
     c = _per_point(continuity, "continuity", n)
@@ -381,4 +400,4 @@ def kochanek_bartels(
             _apply_end_condition(outgoing, incoming, knots, condition, given)
         tangents = _segment_tangents(outgoing, incoming, closed)
     _check_finite_tangents(tangents, "`points`, `tension`, `continuity` and `bias`")
-    return HermiteSpline(knots, tangents, closed=closed, extrapolate=extrapolate)
+    return HermiteSpline(knots, tangents, closed=closed, out_of_range=mode)

@@ -1,0 +1,366 @@
+"""The queries of :class:`hermite.ArcLengthTable`: by distance, by parameter, nearest points.
+
+:class:`DistanceQueries` is the base class that holds them, on the table's buffer (laid out as
+:mod:`hermite._table_layout` says); :mod:`hermite.arclength` builds the table. Queries locate
+the interval through a bucket index (constant time, whatever the curve's size) and run in the
+kernels of :mod:`hermite._arclength_kernels`. Batches of more than 65536 distances are split
+over threads, one per core (the kernels release the GIL); ``HERMITE_NUM_THREADS=1`` keeps them
+on the calling thread.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+from hermite import _arclength_kernels as _kernels
+from hermite import _threads
+from hermite._validation import (
+    OUT_OF_RANGE,
+    FloatArray,
+    OutOfRange,
+    as_float_array,
+    as_real,
+    check_choice,
+    check_derivative_order,
+)
+from hermite.closest import closest_parameter
+from hermite.spline import HermiteSpline
+
+__all__ = ["OUT_OF_RANGE", "DistanceQueries", "OutOfRange"]
+
+_MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more than this
+_CHUNK_QUERIES = 65536  # below this a batch of queries is too quick to be worth threads
+
+
+class DistanceQueries:
+    """Queries on an arc-length table's buffer; :class:`hermite.ArcLengthTable` inherits them."""
+
+    __slots__ = ()
+    # set by the table that inherits these queries
+    _buffer: FloatArray
+    _spline: HermiteSpline
+    _clamp: bool
+    _closed: bool
+    _dim: int
+    _length: float
+
+    def _clamp_for(self, out_of_range: OutOfRange | None) -> bool:
+        if out_of_range is None:
+            return self._clamp
+        return check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp"
+
+    @staticmethod
+    def _distances(d: npt.ArrayLike) -> FloatArray:
+        """Float64 distances without a copy where possible; the kernels check finiteness."""
+        if type(d) is np.ndarray and d.dtype == np.float64:  # not subclasses (masked arrays)
+            return d if d.flags.c_contiguous else d.copy(order="C")  # keeps 0-d shapes
+        return as_float_array(d, "d")
+
+    def _raise_bad_distance(self, distances: FloatArray, index: int, clamp: bool) -> None:
+        value = float(distances.reshape(-1)[index])  # a Python float: its repr is the number
+        where = tuple(int(i) for i in np.unravel_index(index, distances.shape))
+        if not math.isfinite(value):
+            raise ValueError(f"`d` must be finite, got {value!r} at index {where}")
+        raise ValueError(
+            f"`d` must lie in [0, {self._length!r}] on this open curve with "
+            f"out_of_range='error', got {value!r} at index {where}"
+        )
+
+    def param_at(self, d: npt.ArrayLike, out_of_range: OutOfRange | None = None) -> FloatArray:
+        """Spline parameter ``u`` at each distance ``d``.
+
+        Parameters
+        ----------
+        d : array_like, shape (...)
+            Distances along the curve.
+        out_of_range : {"clamp", "error"}, optional
+            Override the table's policy for distances outside an open curve.
+
+        Returns
+        -------
+        ndarray, shape (...)
+            Parameters in ``[0, n_segments]``.
+
+        Examples
+        --------
+        A straight segment from 0 to 4 has speed 4 in ``u``, so distance 1 is a quarter of it:
+
+        >>> from hermite import ArcLengthTable, HermiteSpline
+        >>> line = HermiteSpline([[0.0], [4.0]], [[4.0], [4.0]])
+        >>> float(ArcLengthTable(line).param_at(1.0))
+        0.25
+        """
+        clamp = self._clamp_for(out_of_range)
+        distances = self._distances(d)
+        out = np.empty(distances.shape)
+        bad = _threads.in_parallel(
+            lambda d, o: _kernels.param_at(self._buffer, d, clamp, o),
+            distances.reshape(-1),
+            out.reshape(-1),
+            _CHUNK_QUERIES,
+        )
+        if bad >= 0:
+            self._raise_bad_distance(distances, bad, clamp)
+        return out
+
+    def distance_at(self, u: npt.ArrayLike, out_of_range: OutOfRange | None = None) -> FloatArray:
+        """Distance along the curve at each spline parameter ``u``: the inverse of :meth:`param_at`.
+
+        Parameters
+        ----------
+        u : array_like, shape (...)
+            Parameters in ``[0, n_segments]`` (any real value on a closed curve, wrapped).
+        out_of_range : {"clamp", "error"}, optional
+            Override the table's policy for parameters outside an open curve's domain.
+
+        Returns
+        -------
+        ndarray, shape (...)
+            Distances in ``[0, length]``: chord tables interpolate between their nodes,
+            certified tables integrate the speed from the nearest node.
+
+        Examples
+        --------
+        >>> from hermite import ArcLengthTable, catmull_rom
+        >>> table = ArcLengthTable(catmull_rom([[0.0], [1.0], [3.0]], alpha=0.0), tolerance=1e-12)
+        >>> round(float(table.distance_at(2.0)), 10)
+        3.0
+        >>> float(table.distance_at(2.5))  # clamped to the end, as the table's policy says
+        3.0
+        """
+        clamp = self._clamp_for(out_of_range)
+        params = as_float_array(u, "u")
+        n_segments = self._spline.n_segments
+        if not self._closed and params.size:
+            low, high = float(params.min()), float(params.max())
+            if low < 0.0 or high > n_segments:
+                if not clamp:
+                    raise ValueError(
+                        f"`u` must lie in [0, {n_segments}] for this open spline with "
+                        f"out_of_range='error', got {low if low < 0.0 else high!r}"
+                    )
+                params = np.clip(params, 0.0, float(n_segments))
+        out = np.empty(params.shape)
+        _kernels.distance_at(self._buffer, params.reshape(-1), out.reshape(-1))
+        return out
+
+    def closest_distance(
+        self, points: npt.ArrayLike, near: npt.ArrayLike | None = None, window: float | None = None
+    ) -> FloatArray:
+        """Distance along the curve of its point nearest to each of ``points``.
+
+        Each segment's nearest point is a root of a quintic, found with all the others, so the
+        answer is exact to rounding in the parameter and to the table's accuracy in distance.
+        A bounding-box hierarchy (built once per spline) skips the segments that cannot be
+        nearest, so a batch on a long curve solves only a few segments per point.
+
+        Parameters
+        ----------
+        points : array_like, shape (..., dim)
+            Points in the curve's space.
+        near : array_like, shape (...), optional
+            Distances to search around, such as a follower's distance in the previous frame.
+            Only the stretch of curve within ``window`` of ``near`` is searched (wrapping round
+            a closed curve), so a point where the curve crosses itself, or passes close to
+            itself, keeps to the part of the curve the follower is on instead of jumping to
+            another. Broadcasts against ``points`` without its last axis.
+        window : float, optional
+            How far along the curve from ``near`` to search, either way; only with ``near``.
+            By default a tenth of the length. A window of half the loop or more on a closed
+            curve searches all of it.
+
+        Returns
+        -------
+        ndarray, shape (...)
+            Distances in ``[0, length]``. Where parts of the curve are equally near a point,
+            either may be returned: their distances to the point agree to rounding.
+
+        Examples
+        --------
+        >>> from hermite import ArcLengthTable, catmull_rom
+        >>> line = ArcLengthTable(catmull_rom([[0.0, 0.0], [4.0, 0.0]]))
+        >>> line.closest_distance([[1.0, 3.0], [3.5, -1.0], [9.0, 0.0]])
+        array([1. , 3.5, 4. ])
+
+        A hairpin: the point is a little nearer the outward leg, but a follower coming back
+        along the return leg stays on it.
+
+        >>> hairpin = ArcLengthTable(catmull_rom([[0, 0], [4, 0], [4, 1], [0, 1]]))
+        >>> round(float(hairpin.closest_distance([1.0, 0.45])), 6)
+        0.960895
+        >>> round(float(hairpin.closest_distance([1.0, 0.45], near=hairpin.length)), 6)
+        8.256277
+        """
+        return self.distance_at(self._closest_parameter(points, near, window))
+
+    def closest_point(
+        self, points: npt.ArrayLike, near: npt.ArrayLike | None = None, window: float | None = None
+    ) -> FloatArray:
+        """The point of the curve nearest to each of ``points``, shape ``(..., dim)``.
+
+        Arguments as for :meth:`closest_distance`.
+
+        Examples
+        --------
+        >>> from hermite import ArcLengthTable, catmull_rom
+        >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0], [2.0, 0.0]]))
+        >>> table.closest_point([[0.5, 3.0], [-1.0, 1.0]])
+        array([[0.5, 0. ],
+               [0. , 0. ]])
+        """
+        return self._spline(self._closest_parameter(points, near, window))
+
+    def _closest_parameter(
+        self, points: npt.ArrayLike, near: npt.ArrayLike | None, window: float | None
+    ) -> FloatArray:
+        if near is None:
+            if window is not None:
+                raise ValueError("`window` needs `near`: the distance to search around")
+            return closest_parameter(self._spline, points)
+        start = as_float_array(near, "near")
+        queries = as_float_array(points, "points")
+        lead = queries.shape[:-1]
+        try:
+            fits = np.broadcast_shapes(start.shape, lead) == lead
+        except ValueError:
+            fits = False
+        if not fits:
+            raise ValueError(
+                f"`near` of shape {start.shape} must broadcast against the points' shape {lead}"
+            )
+        reach = 0.1 * self._length if window is None else as_real(window, "window")
+        if not reach > 0.0:
+            raise ValueError(f"`window` must be positive, got {reach!r}")
+        length, n_segments = self._length, self._spline.n_segments
+        if self._closed:
+            if 2.0 * reach >= length:
+                return closest_parameter(self._spline, queries)
+            low = self.param_at(np.mod(start - reach, length))
+            high = self.param_at(np.mod(start + reach, length))
+            high = np.where(high < low, high + n_segments, high)  # the window wraps the seam
+        else:
+            low = self.param_at(np.clip(start - reach, 0.0, length))
+            high = self.param_at(np.clip(start + reach, 0.0, length))
+        return closest_parameter(self._spline, queries, np.stack([low, high], axis=-1))
+
+    def sample_by_distance(
+        self, d: npt.ArrayLike, nu: int = 0, out_of_range: OutOfRange | None = None
+    ) -> FloatArray:
+        """Points on the curve at distances ``d``, or their derivatives with respect to distance.
+
+        Parameters
+        ----------
+        d : array_like, shape (...)
+            Distances along the curve.
+        nu : int, default 0
+            0 for positions, 1 for the unit tangent ``dP/ds``, 2 for the curvature vector
+            ``d2P/ds2``. Where the speed is zero (to rounding: a zero tangent, a cusp, a
+            zero-length segment) the curvature vector is zero and the unit tangent is its
+            one-sided limit from the segment that owns the distance: ``-P''/|P''|`` arriving
+            at the end of a segment (the end of an open curve), ``+P''/|P''|`` leaving the
+            start of one (every other knot), ``P'''/|P'''|`` where ``P''`` vanishes too. So
+            the direction never flips at a zero-speed point.
+        out_of_range : {"clamp", "error"}, optional
+            Override the table's policy for distances outside an open curve.
+
+        Returns
+        -------
+        ndarray, shape (..., dim)
+            One point (or derivative) per distance; a scalar ``d`` gives shape ``(dim,)``.
+
+        Raises
+        ------
+        ValueError
+            If ``d`` is NaN or infinite, or outside ``[0, length]`` on an open curve with
+            ``out_of_range="error"``; if ``nu`` is not 0, 1 or 2.
+        """
+        if type(nu) is not int or not 0 <= nu <= 2:
+            nu = check_derivative_order(nu, max_order=2)
+        clamp = self._clamp if out_of_range is None else self._clamp_for(out_of_range)
+        buffer = self._buffer
+        if type(d) is float or type(d) is int or type(d) is np.float64:  # per-frame scalar call
+            try:
+                x = float(d)
+            except OverflowError:  # an int beyond float64
+                raise ValueError(
+                    f"`d` must be finite, got an integer of {len(str(d))} digits"
+                ) from None
+            length = self._length
+            if self._closed:  # as the kernels do: the loop's end is its start
+                if not math.isfinite(x):
+                    self._raise_bad_distance(np.array(x), 0, clamp)
+                x = min(x % length, length) if length > 0.0 else 0.0
+            elif not 0.0 <= x <= length:  # also NaN
+                if not math.isfinite(x) or not clamp:
+                    self._raise_bad_distance(np.array(x), 0, clamp)
+                x = 0.0 if x < 0.0 else length
+            point = np.empty(self._dim)
+            _kernels.sample_one(buffer, x, nu, point)
+            return point
+        distances = self._distances(d)
+        out = np.empty((*distances.shape, self._dim))
+        bad = _threads.in_parallel(
+            lambda d, o: _kernels.sample(buffer, d, nu, clamp, o),
+            distances.reshape(-1),
+            out.reshape(-1, out.shape[-1]),
+            _CHUNK_QUERIES,
+        )
+        if bad >= 0:
+            self._raise_bad_distance(distances, bad, clamp)
+        return out
+
+    def evenly_spaced(
+        self, n: int | None = None, spacing: float | None = None, nu: int = 0
+    ) -> FloatArray:
+        """Points (or derivatives) at equal distances along the curve.
+
+        Parameters
+        ----------
+        n : int, optional
+            Number of points: from one end to the other on an open curve, around the loop
+            without repeating the start on a closed one.
+        spacing : float, optional
+            Distance between consecutive points, starting at 0 (the last point is at most
+            ``length``). Give ``n`` or ``spacing``, not both.
+        nu : int, default 0
+            As in :meth:`sample_by_distance`.
+
+        Returns
+        -------
+        ndarray, shape (k, dim)
+
+        Examples
+        --------
+        >>> from hermite import ArcLengthTable, catmull_rom
+        >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0], [4.0, 0.0]]))
+        >>> table.evenly_spaced(n=3)
+        array([[0., 0.],
+               [2., 0.],
+               [4., 0.]])
+        """
+        if (n is None) == (spacing is None):
+            raise ValueError(f"give exactly one of `n` and `spacing`, got n={n!r}, {spacing=!r}")
+        length = self._length
+        if n is not None:
+            if isinstance(n, bool) or not isinstance(n, int | np.integer):
+                raise TypeError(f"`n` must be an integer, got {n!r}")
+            if not 1 <= n <= _MAX_POINTS:
+                raise ValueError(f"`n` must be in [1, {_MAX_POINTS}], got {n!r}")
+            distances = np.linspace(0.0, length, int(n), endpoint=not self._spline.closed)
+        else:
+            step = as_real(spacing, "spacing")
+            if step <= 0.0:
+                raise ValueError(f"`spacing` must be positive, got {step!r}")
+            estimate = length / step * (1.0 + 1e-15)  # may be inf for a subnormal step
+            if not estimate < _MAX_POINTS:
+                raise ValueError(
+                    f"`spacing` {step!r} gives more than {_MAX_POINTS} points; use a larger one"
+                )
+            count = math.floor(estimate) + 1
+            if self._spline.closed and (count - 1) * step >= length:
+                count -= 1
+            distances = np.minimum(np.arange(max(count, 1)) * step, length)
+        return self.sample_by_distance(distances, nu=nu, out_of_range="clamp")
