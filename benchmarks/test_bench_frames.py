@@ -20,9 +20,9 @@ import pytest
 
 import hermite
 from hermite import _frames_kernels, _frames_reference
+from hermite._frame_math import signed_angle
 from hermite._frames_reference import double_reflection, perpendicular
 from hermite.car import demo_track
-from hermite.frames import _interval_edges, _signed_angle
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +79,7 @@ def test_100k_orientations(benchmark, frames, kind):
 def fixed_turn_build(table, max_turn=0.005, min_steps=16):
     """The rotation-minimizing build before issue #11: node distances, normals and twists."""
     starts = table.distance_at(np.arange(table.spline.n_segments + 0.0))
-    edges = np.unique(np.concatenate([_interval_edges(table), starts, [table.length]]))
+    edges = np.unique(np.concatenate([table.interval_distances, starts, [table.length]]))
     inside = edges[:-1, np.newaxis] + np.diff(edges)[:, np.newaxis] * (np.arange(9) / 8)
     probes = table.sample_by_distance(inside, nu=1)
     cosines = np.sum(probes[:, 1:] * probes[:, :-1], axis=-1)
@@ -104,7 +104,7 @@ def fixed_turn_build(table, max_turn=0.005, min_steps=16):
         double_reflection(positions[:-1], tangents[:-1], normals[:-1], positions[1:], tangents[1:]),
         tangents[1:],
     )
-    return distances, normals, _signed_angle(arriving, normals[1:], tangents[1:])
+    return distances, normals, signed_angle(arriving, normals[1:], tangents[1:])
 
 
 @pytest.fixture(scope="module")
