@@ -19,7 +19,7 @@ import pytest
 from numba.core.dispatcher import Dispatcher
 
 import hermite
-from hermite import ArcLengthTable, FrameTable, HermiteSpline, catmull_rom
+from hermite import ArcLengthTable, FrameTable, HermiteSpline, _jit, catmull_rom
 
 
 def curve(closed=False, seed=4):
@@ -131,8 +131,8 @@ sys.settrace(None)
 print(json.dumps([repr(result), sorted(kernels.values()), sorted(ran), sorted(entries)]))
 """
 
-# Kernels warm_up() does not need: buffer growth in certified table builds, which the tiny
-# warm-up curve never outgrows (and whose compiled code import has already loaded).
+# Kernels warm_up() does not run: buffer growth in certified table builds, which the tiny
+# warm-up curve never outgrows (they are compiled into the builds all the same).
 _NOT_WARMED = {"_kernel_tools.grow", "_kernel_tools.grow_rows"}
 
 
@@ -175,10 +175,10 @@ def test_warm_up_evaluates_splines(warm_up_trace):
     assert "_spline_kernels.spline_evaluate" in ran
 
 
-def test_warm_up_compiles_nothing_new(warm_up_trace):
-    # Import compiles (or loads) every kernel the Python layer calls, from explicit signatures;
-    # kernels called only by kernels are compiled into their callers. So warm_up() finds every
-    # entry compiled and compiles nothing, and neither does the first real call.
+def test_after_warm_up_nothing_is_left_to_compile(warm_up_trace):
+    # Import compiles nothing (tests/test_first_import.py checks it in a fresh process);
+    # warm_up() compiles the signatures of every kernel and runs every entry once, so that
+    # neither warm_up() again nor a real call compiles anything after it.
     _, kernels, _, entries = warm_up_trace
     dispatchers = _kernel_dispatchers()
     if numba.config.DISABLE_JIT:  # plain Python functions: nothing to compile
@@ -186,12 +186,19 @@ def test_warm_up_compiles_nothing_new(warm_up_trace):
         assert hermite.warm_up() is None
         return
     assert set(dispatchers) == kernels
+    assert hermite.warm_up() is None
+    assert _jit.pending() == []
+    for name in sorted(entries):
+        assert dispatchers[name].nopython_signatures, f"warm_up() left {name} uncompiled"
     before = {name: list(kernel.nopython_signatures) for name, kernel in dispatchers.items()}
     assert hermite.warm_up() is None
-    for name in sorted(entries):
-        assert before[name], f"{name} was not compiled at import"
+    path = hermite.catmull_rom(np.random.default_rng(3).uniform(0, 10, (9, 3)), closed=True)
+    table = hermite.ArcLengthTable(path)
+    table.sample_by_distance(np.linspace(0.0, table.length, 5), nu=2)
+    hermite.orientation_by_distance(table, 1.0, mode="frenet")
+    table.closest_point([[1.0, 2.0, 3.0]])
     for name, kernel in dispatchers.items():
-        assert kernel.nopython_signatures == before[name], f"warm_up() compiled {name}"
+        assert kernel.nopython_signatures == before[name], f"{name} compiled after warm_up()"
 
 
 def test_imports_and_computes_where_no_numba_cache_is_writable(tmp_path):

@@ -26,7 +26,9 @@ for table builds, ``_rmf_kernels`` for rotation-minimizing frames), each with a 
 twin of the same signatures in ``_<layer>_reference`` that only the tests import.
 """
 
-from hermite import _compat, quaternion
+from collections.abc import Callable
+
+from hermite import _compat, _jit, quaternion
 from hermite.arclength import ArcLengthTable, sample_by_distance
 from hermite.basis import HERMITE_MATRIX, hermite_basis, hermite_matrix
 from hermite.closest import closest_parameter
@@ -63,19 +65,32 @@ __version__ = "0.2.0.dev0"
 _compat.attach()  # the deprecated frame methods of ArcLengthTable, until 0.3
 
 
-def warm_up() -> None:
-    """Run every kind of kernel once, so the first real call in a game loop pays nothing extra.
+def warm_up(progress: Callable[[int, int, str], object] | None = None) -> None:
+    """Compile every kernel now, so that no first call in a game loop pauses to compile.
 
-    Importing hermite already compiles (or, with a warm numba cache, loads) the kernels, which
-    have explicit signatures; this also touches each code path once, on a tiny curve. Where no
-    numba cache directory is writable (a read-only install with no writable ``NUMBA_CACHE_DIR``
-    or user cache directory), the kernels are compiled without a cache, in every process: about
-    ten seconds at import, so set ``NUMBA_CACHE_DIR`` to a writable directory there.
+    Importing hermite compiles nothing: each kernel is compiled (or, with a warm numba cache,
+    loaded from it) the first time it is called, and only the kernels a program uses ever are.
+    With an empty cache the first query of a kind costs seconds (see the README's "First call"
+    figures); later processes load the cache in milliseconds. This compiles every kernel's
+    signatures ahead of time and then runs each code path once on a tiny curve, for programs
+    that want no pause later (a game's loading screen). ``python -m hermite warm-up`` does the
+    same with a progress bar. Where no numba cache directory is writable (a read-only install
+    with no writable ``NUMBA_CACHE_DIR`` or user cache directory) the kernels are compiled
+    again in every process, so set ``NUMBA_CACHE_DIR`` to a writable directory there.
+
+    Parameters
+    ----------
+    progress : callable, optional
+        Called as ``progress(done, total, name)`` after each kernel is compiled.
 
     Examples
     --------
     >>> warm_up()
+    >>> from hermite import _jit
+    >>> _jit.pending()  # every kernel compiled
+    []
     """
+    _jit.compile_all(progress)
     import numpy as np
 
     path = catmull_rom([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.5]])

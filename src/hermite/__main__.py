@@ -8,6 +8,8 @@
   an ``.mp4`` (which needs ffmpeg); missing parent directories of ``FILE`` are created.
   ``N`` is at most ``MAX_FRAMES`` (100,000), and at most ``MAX_GIF_FRAMES`` (1,000) for a GIF;
   ``V`` lies in ``SPEED_RANGE`` (0.01 to 10,000 m/s).
+- ``python -m hermite warm-up``: compile every kernel into numba's cache now, with a progress
+  bar, so that no later first call pauses (see :func:`hermite.warm_up`).
 - ``python -m hermite`` or ``python -m hermite path``: print points along a Catmull-Rom path.
 
 The first two need matplotlib: ``pip install 'hermite[demo]'``.
@@ -56,6 +58,24 @@ _EXIT_STATUS = (
     "any work (the output place is checked, and its missing directories created, before the "
     "first frame is drawn); 1 when writing fails after the work has begun."
 )
+
+
+def run_warm_up() -> None:
+    """Compile every kernel, one progress line per kernel, then the total time."""
+    import time
+
+    import hermite
+
+    start = time.perf_counter()
+    width = 30
+
+    def show(done: int, total: int, name: str) -> None:
+        filled = width * done // total
+        bar = "#" * filled + "." * (width - filled)
+        print(f"[{bar}] {done:>3}/{total} {name}", flush=True)
+
+    hermite.warm_up(progress=show)
+    print(f"warm: every kernel compiled or loaded in {time.perf_counter() - start:.1f} s")
 
 
 def print_path() -> None:
@@ -237,6 +257,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         default=15.0,
         help=f"metres per second (default 15, from {SPEED_RANGE[0]:g} to {SPEED_RANGE[1]:g})",
     )
+    commands.add_parser(
+        "warm-up", help="compile every kernel now (numba's cache), with a progress bar"
+    )
     commands.add_parser("path", help="print points along a Catmull-Rom path (the default)")
     arguments = parser.parse_args(argv)
     if arguments.command == "demo":
@@ -250,6 +273,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         if not low <= arguments.speed <= high:
             car.error(f"--speed: must lie in [{low:g}, {high:g}] m/s, got {arguments.speed}")
         run_car(car, arguments.out, arguments.mode, arguments.frames, arguments.speed)
+    elif arguments.command == "warm-up":
+        run_warm_up()
     else:
         print_path()
 
