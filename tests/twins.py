@@ -111,7 +111,10 @@ def fixture(namespaces: Mapping[str, SimpleNamespace]) -> Any:
     """A pytest fixture ``implementation`` parametrized over ``namespaces`` (kernel, py_func,
     reference); assign it to a module-level name ``implementation`` in the test module."""
 
-    @pytest.fixture(params=list(namespaces), name="implementation")
+    # With NUMBA_DISABLE_JIT=1 the kernel is its own py_func: run that function once, as "kernel"
+    params = [name for name in namespaces if not (JIT_DISABLED and name == "py_func")]
+
+    @pytest.fixture(params=params, name="implementation")
     def implementation(request: pytest.FixtureRequest) -> SimpleNamespace:
         return namespaces[request.param]
 
