@@ -70,8 +70,9 @@ def warm_up(progress: Callable[[int, int, str], object] | None = None) -> None:
 
     Importing hermite compiles nothing: each kernel is compiled (or, with a warm numba cache,
     loaded from it) the first time it is called, and only the kernels a program uses ever are.
-    With an empty cache the first query of a kind costs seconds (see the README's "First call"
-    figures); later processes load the cache in milliseconds. This compiles every kernel's
+    With an empty cache the first query of a kind costs seconds (a first certified table about
+    10 s on a 2-core machine, a first frame table about 8 s more; everything about 25 s);
+    later processes load the cache in milliseconds. This compiles every kernel's
     signatures ahead of time and then runs each code path once on a tiny curve, for programs
     that want no pause later (a game's loading screen). ``python -m hermite warm-up`` does the
     same with a progress bar. Where no numba cache directory is writable (a read-only install
