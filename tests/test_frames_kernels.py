@@ -116,6 +116,17 @@ def quaternion_gap(a, b):
     return np.minimum(np.abs(a - b).max(axis=1), np.abs(a + b).max(axis=1))
 
 
+def assert_public_frames(implementation, frames, d, got_frames, got_q):
+    """The query's frames and quaternions are the FrameTable's own (exactly, for the kernel)."""
+    public = np.stack(frames.frames_by_distance(d), axis=1)
+    public_q = frames.orientation_by_distance(d)
+    if implementation.name == "kernel":
+        np.testing.assert_array_equal(got_frames, public)
+        np.testing.assert_array_equal(got_q, public_q)
+    np.testing.assert_allclose(got_frames, public, rtol=0, atol=1e-13)
+    assert quaternion_gap(got_q, public_q).max() < 1e-13
+
+
 def check_frames(frames, quaternions, tangents, body, tol=FRAME_TOL):
     """What every query gives: rows T (the tangents passed in), N and B = T x N orthonormal, and
     unit quaternions in canonical sign that take the body's axes onto them (scipy)."""
@@ -541,13 +552,7 @@ def test_query_frames_gives_the_tables_frames_and_rule(implementation, name, mod
             positions, tangents, curvatures, np.zeros(d.size), frames.body_axes)  # fmt: skip
     got_frames, got_q = run_query_frames(implementation, *args)
     check_frames(got_frames, got_q, tangents, frames.body_axes)
-    public = np.stack(frames.frames_by_distance(d), axis=1)
-    public_q = frames.orientation_by_distance(d)
-    if implementation.name == "kernel":
-        np.testing.assert_array_equal(got_frames, public)
-        np.testing.assert_array_equal(got_q, public_q)
-    np.testing.assert_allclose(got_frames, public, rtol=0, atol=1e-13)
-    assert quaternion_gap(got_q, public_q).max() < 1e-13
+    assert_public_frames(implementation, frames, d, got_frames, got_q)
     # at each node (but the last): the node's normal
     at_nodes = got_frames[-(nodes.shape[0] - 1) :, 1]
     node_normals = nodes[:-1, NODE_NORMAL : NODE_NORMAL + 3]
@@ -784,13 +789,7 @@ def test_query_rmf_matches_reference(implementation, closed):
         implementation, *args[:4], table.param_at(d), tangents,
         frames.holonomy * d / table.length, frames.body_axes,
     )  # fmt: skip
-    public = np.stack(frames.frames_by_distance(d), axis=1)
-    public_q = frames.orientation_by_distance(d)
-    if implementation.name == "kernel":
-        np.testing.assert_array_equal(got_frames, public)
-        np.testing.assert_array_equal(got_q, public_q)
-    np.testing.assert_allclose(got_frames, public, rtol=0, atol=1e-13)
-    assert quaternion_gap(got_q, public_q).max() < 1e-13
+    assert_public_frames(implementation, frames, d, got_frames, got_q)
 
 
 # -- FrameTable through the public API ---------------------------------------------------------
