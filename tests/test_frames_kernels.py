@@ -249,6 +249,13 @@ def circle(angles):
     return positions, tangents
 
 
+def circle_normals(positions, normal):
+    """The exact rotation-minimizing normals round the unit circle: ``"plane"`` (+Z) or inward."""
+    if normal == "plane":
+        return np.broadcast_to([0.0, 0.0, 1.0], positions.shape).copy()
+    return -positions
+
+
 def test_double_reflection_is_exact_on_a_circle():
     # for a circular arc the rotation-minimizing normal is the plane normal or the inward
     # normal (both turn with the arc); the double reflection reproduces them for any step
@@ -270,11 +277,7 @@ def test_propagate_normals_carries_exactly_round_a_circle(implementation, normal
     # reflection is exact for steps of any size (here up to 2.4 rad)
     angles = np.concatenate([[0.0], np.cumsum(np.random.default_rng(1).uniform(0.05, 2.4, 12))])
     positions, tangents = circle(angles)
-    exact = np.zeros_like(positions)
-    if normal == "plane":
-        exact[:, 2] = 1.0
-    else:
-        exact = -positions
+    exact = circle_normals(positions, normal)
     candidates = np.random.default_rng(2).normal(size=positions.shape)  # ignored after node 0
     candidates[0] = exact[0] + 0.5 * tangents[0]  # made perpendicular: the exact normal
     valid = np.zeros(angles.size, dtype=bool)
@@ -451,20 +454,12 @@ def test_query_frames_carries_exactly_round_a_circle(implementation, normal):
     # reflection from the node before reaches the exact normal, whatever the step
     node_angles = np.array([0.0, 0.3, 1.9, 2.0, 4.1, 6.0])
     node_positions, node_tangents = circle(node_angles)
-    node_normals = np.zeros_like(node_positions)
-    if normal == "plane":
-        node_normals[:, 2] = 1.0
-    else:
-        node_normals = -node_positions
+    node_normals = circle_normals(node_positions, normal)
     nodes = np.column_stack([node_angles, node_positions, node_tangents, node_normals])
     steps = np.zeros((node_angles.size - 1, STEP_WIDTH))
     d = np.concatenate([np.random.default_rng(6).uniform(0.0, 6.0, 50), node_angles])
     positions, tangents = circle(d)
-    exact = np.zeros_like(positions)
-    if normal == "plane":
-        exact[:, 2] = 1.0
-    else:
-        exact = -positions
+    exact = circle_normals(positions, normal)
     frames, quaternions = run_query_frames(
         implementation, nodes, steps, ROTATION_MINIMIZING, np.array([0.0, 0.0, 1.0]), 0.0, d,
         positions, tangents, tangents, np.zeros(d.size), GODOT_BODY,
