@@ -7,6 +7,7 @@ Build (from the repository root, after ``pip install -e '.[docs]'``)::
 Figures are drawn at build time by the library itself: ``.. plot::`` directives run the
 scripts in ``docs/figures/`` (matplotlib's plot directive), and a ``builder-inited`` hook runs
 ``docs/scripts/equal_distance_gif.py``, which writes ``docs/_generated/equal_distance.gif``.
+The built site fetches nothing from the network: MathJax comes from ``sphinx-mathjax-offline``.
 """
 
 from __future__ import annotations
@@ -42,6 +43,9 @@ extensions = [
     "sphinx.ext.autosummary",
     "sphinx.ext.doctest",
     "sphinx.ext.mathjax",
+    # MathJax 3 bundled in the package and copied to ``_static/mathjax``; the extension points
+    # ``mathjax_path`` at that copy, so formulas render with no network (no CDN).
+    "sphinx-mathjax-offline",
     "numpydoc",
     "matplotlib.sphinxext.plot_directive",
 ]
