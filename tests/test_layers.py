@@ -47,7 +47,10 @@ LAYERS: list[tuple[str, list[str]]] = [
         ],
     ),
     ("motion and editing", ["follower", "edit"]),
-    ("the package and its programs", ["_compat", "__init__", "car", "demo", "__main__"]),
+    (
+        "the package and its programs",
+        ["_compat", "__init__", "car", "_explainer_api", "explainer", "demo", "__main__"],
+    ),
 ]  # fmt: skip
 
 ORDER = [name for _, modules in LAYERS for name in modules]

@@ -18,8 +18,10 @@ checks each import, also those inside functions):
 6. :mod:`hermite.follower`: :class:`Follower` and :class:`DistanceProfile`, objects moving
    along paths frame by frame; :mod:`hermite.edit`: :class:`EditablePath`, a Catmull-Rom path
    and its table that edits rebuild only locally.
-7. The programs behind ``python -m hermite`` (:mod:`hermite.car`, :mod:`hermite.demo`), which
-   need matplotlib.
+7. The programs behind ``python -m hermite``: :mod:`hermite.car` (the car on the 3D track),
+   :mod:`hermite.explainer` (the explainer, a web page served on this machine, answering
+   from ``_explainer_api``) and :mod:`hermite.demo` (its figures as image files). Drawing with
+   matplotlib (the car's animation, ``demo``) needs the ``demo`` extra.
 
 Each layer's numba kernels are in ``_<layer>_kernels`` modules (``_arclength_build_kernels``
 for table builds, ``_rmf_kernels`` for rotation-minimizing frames), each with a plain NumPy

@@ -31,6 +31,7 @@ problem, ``python -m hermite car: error: --out: ...``, on standard error, and ex
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import subprocess
 import tempfile
@@ -146,32 +147,46 @@ def _fail(parser: argparse.ArgumentParser, message: str) -> NoReturn:
     parser.exit(1, f"{parser.prog}: error: {message}\n")
 
 
-def run_demo(parser: argparse.ArgumentParser, save: str | None) -> None:
-    """Open the explainer, or write it to ``save`` (or where no window can open)."""
-    from hermite.demo import SAVED_FILES
+def run_demo(
+    parser: argparse.ArgumentParser,
+    save: str | None,
+    port: int,
+    open_browser: bool,
+) -> None:
+    """Serve the explainer page on ``127.0.0.1`` until Ctrl-C, or write its figures to ``save``."""
+    if save is not None:
+        save_figures(parser, save)
+        return
+    if not 0 <= port <= 65535:
+        parser.error(f"--port: must lie in [0, 65535] (0 picks a free port), got {port}")
+    from hermite.explainer import serve
 
+    try:
+        serve(port, open_browser=open_browser)
+    except OSError as error:
+        if error.errno not in (errno.EADDRINUSE, errno.EACCES, errno.EADDRNOTAVAIL):
+            raise
+        parser.error(f"--port: cannot listen on 127.0.0.1:{port}: {error.strerror or error}")
+
+
+def save_figures(parser: argparse.ArgumentParser, save: str) -> None:
+    """Write the explainer's figures (PNG and GIF, drawn by matplotlib) into ``save``."""
     if save == "":
         parser.error("--save: must not be empty: name a directory")
-    window = _use_window(save is None)
-    if not window and save is None:
-        save = "hermite-demo"
-        print("no display: writing the explainer to image files instead")
-    if save is not None:
-        problem = output_problem(save, SAVED_FILES)
-        if problem is not None:
-            parser.error(f"--save: {problem}")
-    import matplotlib.pyplot as plt
-
-    from hermite.demo import Explainer
-
-    explainer = Explainer()
-    if save is None:
-        timer = explainer.start_animation()
-        plt.show()
-        timer.stop()
-        return
     try:
-        written = explainer.save(save)
+        import matplotlib as mpl
+    except ImportError:
+        parser.error("--save: needs matplotlib: pip install 'hermite[demo]'")
+    mpl.use("Agg")
+    from hermite.demo import SAVED_FILES
+
+    problem = output_problem(save, SAVED_FILES)
+    if problem is not None:
+        parser.error(f"--save: {problem}")
+    from hermite.demo import save as save_files
+
+    try:
+        written = save_files(save)
     except (OSError, subprocess.CalledProcessError) as error:
         _fail(parser, f"--save: writing to {save!r} failed: {error}")
     for path in written:
@@ -227,12 +242,24 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     commands = parser.add_subparsers(dest="command")
     demo = commands.add_parser(
-        "demo", help="the interactive Hermite spline explainer", epilog=_EXIT_STATUS
+        "demo",
+        help="the interactive Hermite spline explainer, a page in the browser",
+        epilog=_EXIT_STATUS,
+    )
+    demo.add_argument(
+        "--port", type=int, default=0, help="serve on this port (default: a free one)"
+    )
+    demo.add_argument(
+        "--no-browser",
+        dest="open_browser",
+        action="store_false",
+        help="print the URL but do not open a browser",
     )
     demo.add_argument(
         "--save",
         metavar="DIR",
-        help="write images to DIR instead of a window; DIR and missing parents are created",
+        help="write the figures (PNG, GIF) to DIR instead, with no browser or server; "
+        "DIR and missing parents are created; needs matplotlib",
     )
     car = commands.add_parser(
         "car", help="a car driving along a closed 3D track", epilog=_EXIT_STATUS
@@ -263,7 +290,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     commands.add_parser("path", help="print points along a Catmull-Rom path (the default)")
     arguments = parser.parse_args(argv)
     if arguments.command == "demo":
-        run_demo(demo, arguments.save)
+        run_demo(demo, arguments.save, arguments.port, arguments.open_browser)
     elif arguments.command == "car":
         if arguments.frames < 1:
             car.error(f"--frames: must be at least 1, got {arguments.frames}")
