@@ -9,8 +9,14 @@ from __future__ import annotations
 
 import http.client
 import json
+import os
+import re
+import signal
 import socket
+import subprocess
+import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -387,3 +393,79 @@ def test_the_server_still_serves_after_every_hostile_request(server):
     for _ in range(3):
         status, _ = request(server, "GET", "/api/start")
         assert status == 200
+
+
+# --- the command ---------------------------------------------------------------------------------
+
+
+def start_command(*options, env=None):
+    """``python -m hermite demo --no-browser ...`` in a subprocess, and the URL it printed."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "hermite", "demo", *options],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, **(env or {})},
+    )
+    lines = []
+    for line in process.stdout:
+        lines.append(line)
+        if re.fullmatch(r"http://127\.0\.0\.1:\d+/\n", line):
+            return process, line.strip()
+    process.wait(timeout=60)
+    pytest.fail(f"no URL printed: {lines} {process.stderr.read()}")
+
+
+def test_the_command_prints_the_url_serves_and_stops_on_ctrl_c(tmp_path):
+    opened = tmp_path / "opened"
+    # webbrowser runs $BROWSER with the URL for %s
+    browser = f"/bin/sh -c 'echo $0 > {opened}' %s"
+    process, url = start_command(env={"BROWSER": browser})
+    try:
+        port = int(url.rsplit(":", 1)[1].strip("/"))
+        connection = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+        connection.request("GET", "/api/start")
+        assert connection.getresponse().status == 200
+        connection.close()
+        for _ in range(100):
+            if opened.exists() and opened.read_text():
+                break
+            time.sleep(0.1)
+        assert opened.read_text().strip() == url
+    finally:
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=30)
+    assert process.returncode == 0, err
+    assert "explainer stopped" in out
+    assert "Traceback" not in err
+
+
+def test_no_browser_opens_nothing_and_a_taken_port_is_a_usage_error(tmp_path):
+    opened = tmp_path / "opened"
+    process, url = start_command("--no-browser", env={"BROWSER": f"/bin/sh -c 'touch {opened}'"})
+    try:
+        port = url.rsplit(":", 1)[1].strip("/")
+        taken = subprocess.run(
+            [sys.executable, "-m", "hermite", "demo", "--no-browser", "--port", port],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert taken.returncode == 2
+        assert f"--port: cannot listen on 127.0.0.1:{port}" in taken.stderr
+        assert "Traceback" not in taken.stderr
+    finally:
+        process.send_signal(signal.SIGINT)
+        process.communicate(timeout=30)
+    assert not opened.exists()
+
+
+def test_a_port_out_of_range_is_a_usage_error():
+    result = subprocess.run(
+        [sys.executable, "-m", "hermite", "demo", "--no-browser", "--port", "70000"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 2
+    assert "--port: must lie in [0, 65535]" in result.stderr
