@@ -41,9 +41,10 @@ from urllib.parse import parse_qs, urlsplit
 
 from hermite import _explainer_api as api
 
-__all__ = ["MAX_BODY", "ExplainerServer", "serve"]
+__all__ = ["MAX_BODY", "ExplainerServer", "serve", "warm_up"]
 
-MAX_BODY = 64 * 1024  # bytes: a 64-point curve is about 5 KB of JSON
+#: Largest request body taken, in bytes (a 64-point curve is about 5 KB of JSON).
+MAX_BODY = 64 * 1024
 IDLE_TIMEOUT = 30.0  # seconds a kept-alive connection may sit silent before it is closed
 _CONTENT_TYPES = {
     ".html": "text/html; charset=utf-8",
@@ -256,16 +257,18 @@ class ExplainerServer(ThreadingHTTPServer):
 def warm_up() -> float:
     """Answer every route once on the opening curve, so the page's first requests are quick.
 
-    The first call compiles the kernels it needs (or loads them from numba's cache). Returns
-    the seconds it took.
+    The first call compiles the kernels it needs (or loads them from numba's cache), in the
+    order the page asks: the hero curve first, the car last. Returns the seconds it took.
     """
     began = time.perf_counter()
     opening = api.start()
     body = {"curve": opening["curve"], "samples": opening["samples"], "u": 0.5}
-    for route in _POST_ROUTES.values():
-        if route is not api.insert:
-            route(body)
+    api.curve(body)
     api.basis()
+    api.scrub(body)
+    api.arclength(body)
+    api.approximation(body)
+    api.insert({**body, "at": [0.5, 0.5], "radius": 0.0})
     for mode in api.CAR_MODES:
         api.car(mode)
     return time.perf_counter() - began
