@@ -114,7 +114,9 @@ class Watch:
 
 
 def open_page(browser, url, watch, start=None):
-    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    # bypass_csp: playwright evaluates its wait predicates as strings, which the page's policy
+    # (script-src 'self', no eval) forbids
+    page = browser.new_page(viewport={"width": 1280, "height": 900}, bypass_csp=True)
     allowed = urlsplit(url).netloc
 
     def route(request_route):
@@ -255,8 +257,12 @@ def test_double_click_adds_a_point_where_it_belongs(page):
     assert_drawn_curve_is_hermite(inserted)
     # past the end of the open curve: it grows there instead of folding back
     last, previous = handles(page, "point")[-1], handles(page, "point")[-2]
-    beyond = (2 * last["x"] - previous["x"], 2 * last["y"] - previous["y"])
-    beyond = (min(max(beyond[0], 20), 1260), beyond[1])
+    box = page.locator("#hero-canvas").bounding_box()
+    beyond = (
+        min(2 * last["x"] - previous["x"], box["x"] + box["width"] - 10),
+        min(max(2 * last["y"] - previous["y"], box["y"] + 10), box["y"] + box["height"] - 10),
+    )
+    assert beyond[0] > last["x"] + 5
     page.mouse.dblclick(*beyond)
     settle(page)
     extended = state(page)
@@ -480,12 +486,14 @@ def test_a_server_error_is_shown_and_the_page_recovers(page, watch):
         )
 
     page.route("**/api/curve", refuse)
-    grab = handle(page, "point", 1)
-    drag(page, grab, (grab["x"] + 10, grab["y"] + 10))
-    assert state(page)["error"] == "refused by the test"
-    assert page.locator("#error").is_visible()
-    assert "refused by the test" in page.inner_text("#error")
-    page.unroute("**/api/curve", refuse)
+    try:
+        grab = handle(page, "point", 1)
+        drag(page, grab, (grab["x"] + 10, grab["y"] + 10))
+        assert state(page)["error"] == "refused by the test"
+        assert page.locator("#error").is_visible()
+        assert "refused by the test" in page.inner_text("#error")
+    finally:
+        page.unroute("**/api/curve", refuse)
     grab = handle(page, "point", 1)
     drag(page, grab, (grab["x"] - 10, grab["y"] - 10))
     after = state(page)
