@@ -49,7 +49,8 @@ LAYERS: list[tuple[str, list[str]]] = [
     ("motion and editing", ["follower", "edit"]),
     (
         "the package and its programs",
-        ["_compat", "__init__", "car", "_explainer_api", "explainer", "demo", "__main__"],
+        ["_compat", "__init__", "car", "_explainer_api", "_websocket", "explainer", "demo",
+         "__main__"],
     ),
 ]  # fmt: skip
 

@@ -53,10 +53,11 @@ MIN_SAMPLES, MAX_SAMPLES = 1, 128  # the samples-per-segment slider
 START_SAMPLES = 8
 # samples per segment of the log-log plot: roughly even steps of log k
 SWEEP = (1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128)
-# Points drawn along the hero curve in all, 8 to 64 per segment: formatting floats as JSON is
-# most of a drag step's time on the server (about 0.7 us each), so their number is capped.
-CURVE_POINTS = 800
-ARROWS_PER_SEGMENT = 4
+# Points drawn along the hero curve in all, 8 to 64 per segment, and velocity arrows in all, 1
+# to 4 per segment: formatting floats as JSON is most of a drag step's time on the server
+# (about 0.7 us each), so their number is capped.
+CURVE_POINTS = 400
+ARROWS = 64
 PLOT_POINTS = 1600  # in all, 8 to 64 per segment, for speed and s(u) against u
 BASIS_SAMPLES = 101
 RACE_STEPS = 240  # frames per lap of the race: 4 s at 60 frames a second
@@ -269,7 +270,8 @@ def curve(body: Any) -> dict[str, Any]:
     n_segments = spline.n_segments
     u = _grid(n_segments, min(64, max(8, CURVE_POINTS // n_segments)))
     drawn = spline(u)
-    arrows = (np.arange(n_segments * ARROWS_PER_SEGMENT) + 0.5) / ARROWS_PER_SEGMENT
+    per_segment = min(4, max(1, ARROWS // n_segments))
+    arrows = (np.arange(n_segments * per_segment) + 0.5) / per_segment
     handles = np.concatenate(
         [shape.points - shape.tangents_in / 3, shape.points + shape.tangents_out / 3]
     )

@@ -40,6 +40,7 @@ from typing import Any
 from urllib.parse import parse_qs, urlsplit
 
 from hermite import _explainer_api as api
+from hermite import _websocket as websocket
 
 __all__ = ["MAX_BODY", "ExplainerServer", "serve", "warm_up"]
 
@@ -89,6 +90,16 @@ def _static_files() -> dict[str, tuple[bytes, str]]:
 
 def _reject_constant(name: str) -> Any:
     raise api.ApiError(f"the request holds {name}: numbers must be finite")
+
+
+def _parse_json(raw: bytes) -> Any:
+    """A request body or message as JSON; NaN and infinities refused."""
+    try:
+        return json.loads(raw, parse_constant=_reject_constant)
+    except api.ApiError:
+        raise
+    except (ValueError, RecursionError) as error:
+        raise api.ApiError(f"the request body is not valid JSON: {error}") from None
 
 
 class _Handler(BaseHTTPRequestHandler):
@@ -141,16 +152,80 @@ class _Handler(BaseHTTPRequestHandler):
             return f"requests from {origin!r:.60} are refused: the explainer serves its own page"
         return None
 
-    def _answer(self, route: Callable[[], dict[str, Any]]) -> None:
+    def _compute(self, route: Callable[[], dict[str, Any]]) -> tuple[dict[str, Any], int]:
+        """The answer and its status: 200, the 4xx of a bad request, or 500."""
         try:
-            payload = route()
+            return route(), 200
         except api.ApiError as error:
-            self._send_json({"error": str(error)}, error.status)
+            return {"error": str(error)}, error.status
         except Exception as error:  # the server outlives any request
             self.log_error("failed: %r", error)
-            self._send_json({"error": f"the server failed: {type(error).__name__}"}, 500)
-        else:
-            self._send_json(payload)
+            return {"error": f"the server failed: {type(error).__name__}"}, 500
+
+    def _answer(self, route: Callable[[], dict[str, Any]]) -> None:
+        self._send_json(*self._compute(route))
+
+    def _serve_websocket(self) -> None:
+        """``/api/ws``: the POST routes as JSON messages, for the page's drag updates.
+
+        A message is ``{"id": ..., "route": "/api/curve", "body": {...}}``; the answer is
+        ``{"id": ..., "status": 200, "answer": {...}}`` or ``{"id": ..., "status": 4xx,
+        "error": "..."}``. Only the explainer's own page may connect (``Origin`` checked).
+        """
+        key = self.headers.get("Sec-WebSocket-Key")
+        upgrade = self.headers.get("Upgrade", "").lower() == "websocket"
+        if not upgrade or key is None or self.headers.get("Sec-WebSocket-Version") != "13":
+            self._send_json({"error": "/api/ws takes a WebSocket (version 13) upgrade"}, 400)
+            return
+        if self.headers.get("Origin") not in self.server.origins:
+            self._send_json({"error": "/api/ws is only for the explainer's own page"}, 403)
+            return
+        self.send_response(101)
+        self.send_header("Upgrade", "websocket")
+        self.send_header("Connection", "Upgrade")
+        self.send_header("Sec-WebSocket-Accept", websocket.accept_key(key))
+        self.end_headers()
+        self.connection.settimeout(None)  # an open page may sit idle for hours
+        self.close_connection = True
+        while True:
+            try:
+                opcode, payload = websocket.read_message(self.rfile, self.wfile, MAX_BODY)
+            except websocket.FrameError as error:
+                reason = str(error).encode()[:120]
+                websocket.write_frame(
+                    self.wfile, websocket.CLOSE, error.code.to_bytes(2, "big") + reason
+                )
+                return
+            except (EOFError, OSError):
+                return
+            if opcode == websocket.CLOSE:
+                websocket.write_frame(self.wfile, websocket.CLOSE, payload[:2])
+                return
+            answer = self._message_answer(opcode, payload)
+            body = json.dumps(answer, allow_nan=False, separators=(",", ":")).encode()
+            websocket.write_frame(self.wfile, websocket.TEXT, body)
+
+    def _message_answer(self, opcode: int, payload: bytes) -> dict[str, Any]:
+        ident: Any = None
+
+        def run() -> dict[str, Any]:
+            nonlocal ident
+            if opcode != websocket.TEXT:
+                raise api.ApiError("messages must be text (JSON)")
+            message = _parse_json(payload)
+            if not isinstance(message, dict):
+                raise api.ApiError("a message must be a JSON object")
+            ident = message.get("id")
+            path = message.get("route")
+            route = _POST_ROUTES.get(path) if isinstance(path, str) else None
+            if route is None:
+                raise api.ApiError(f"no such route: {path!r:.80}", 404)
+            return route(message.get("body"))
+
+        answer, status = self._compute(run)
+        if status == 200:
+            return {"id": ident, "status": 200, "answer": answer}
+        return {"id": ident, "status": status, **answer}
 
     def do_GET(self) -> None:
         problem = self._host_problem()
@@ -158,7 +233,9 @@ class _Handler(BaseHTTPRequestHandler):
             self._send_json({"error": problem}, 403)
             return
         parts = urlsplit(self.path)
-        if parts.path in _GET_ROUTES:
+        if parts.path == "/api/ws":
+            self._serve_websocket()
+        elif parts.path in _GET_ROUTES:
             self._answer(_GET_ROUTES[parts.path])
         elif parts.path == "/api/car":
             modes = parse_qs(parts.query).get("mode", [api.CAR_MODES[0]])
@@ -196,16 +273,7 @@ class _Handler(BaseHTTPRequestHandler):
             return
         raw = self.rfile.read(int(length))
 
-        def run() -> dict[str, Any]:
-            try:
-                body = json.loads(raw, parse_constant=_reject_constant)
-            except (ValueError, RecursionError) as error:
-                if isinstance(error, api.ApiError):
-                    raise
-                raise api.ApiError(f"the request body is not valid JSON: {error}") from None
-            return route(body)
-
-        self._answer(run)
+        self._answer(lambda: route(_parse_json(raw)))
 
     def _refuse_method(self) -> None:
         self._send_json({"error": f"the method {self.command} is not allowed here"}, 405)
