@@ -469,3 +469,145 @@ def test_a_port_out_of_range_is_a_usage_error():
     )
     assert result.returncode == 2
     assert "--port: must lie in [0, 65535]" in result.stderr
+
+
+# --- the WebSocket the page drags over --------------------------------------------------------
+
+
+class Socket:
+    """A minimal WebSocket client over a raw socket (masked frames, as a browser sends)."""
+
+    def __init__(self, server, origin="default", key="dGhlIHNhbXBsZSBub25jZQ=="):
+        self.connection = socket.create_connection(("127.0.0.1", server.port), timeout=60)
+        origin = f"http://127.0.0.1:{server.port}" if origin == "default" else origin
+        lines = [
+            "GET /api/ws HTTP/1.1",
+            f"Host: 127.0.0.1:{server.port}",
+            "Upgrade: websocket",
+            "Connection: Upgrade",
+            f"Sec-WebSocket-Key: {key}",
+            "Sec-WebSocket-Version: 13",
+        ]
+        if origin is not None:
+            lines.append(f"Origin: {origin}")
+        self.connection.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())
+        self.stream = self.connection.makefile("rb")
+        self.status_line = self.stream.readline()
+        self.headers = {}
+        while (line := self.stream.readline()) not in (b"\r\n", b""):
+            name, _, value = line.decode().partition(":")
+            self.headers[name.strip().lower()] = value.strip()
+
+    def send(self, payload, opcode=1, final=True, masked=True):
+        mask = b"\x01\x02\x03\x04"
+        size = len(payload)
+        header = bytes([(0x80 if final else 0) | opcode])
+        bit = 0x80 if masked else 0
+        if size < 126:
+            header += bytes([bit | size])
+        else:
+            header += bytes([bit | 126]) + size.to_bytes(2, "big")
+        body = bytes(b ^ mask[k % 4] for k, b in enumerate(payload)) if masked else payload
+        self.connection.sendall(header + (mask if masked else b"") + body)
+
+    def receive(self):
+        first, second = self.stream.read(2)
+        size = second & 0x7F
+        if size == 126:
+            size = int.from_bytes(self.stream.read(2), "big")
+        elif size == 127:
+            size = int.from_bytes(self.stream.read(8), "big")
+        return first & 0x0F, self.stream.read(size)
+
+    def ask(self, message):
+        self.send(json.dumps(message).encode())
+        opcode, payload = self.receive()
+        assert opcode == 1
+        return json.loads(payload)
+
+    def close(self):
+        self.stream.close()
+        self.connection.close()
+
+
+def test_websocket_answers_the_post_routes(server):
+    ws = Socket(server)
+    try:
+        assert ws.status_line.startswith(b"HTTP/1.1 101")
+        assert ws.headers["sec-websocket-accept"] == "s3pPLMBiTxaQ9kYGzzhZRbK+xOo="
+        body = curve_with()
+        answer = ws.ask({"id": 7, "route": "/api/curve", "body": body})
+        assert answer["id"] == 7
+        assert answer["status"] == 200
+        assert answer["answer"] == post(server, "curve", body)[1]
+        # fragmented text, a ping between the fragments
+        text = json.dumps({"id": 8, "route": "/api/scrub", "body": {**body, "u": 0.5}}).encode()
+        ws.send(text[:10], final=False)
+        ws.send(b"hello", opcode=9)
+        assert ws.receive() == (10, b"hello")
+        ws.send(text[10:], opcode=0)
+        _, payload = ws.receive()
+        assert json.loads(payload)["answer"]["segment"] == 0
+        # bad messages get an error answer, and the socket stays open
+        for message, status, named in [
+            (b"{", 400, "not valid JSON"),
+            (b"[1]", 400, "JSON object"),
+            (b'{"id": 1, "route": "/api/start"}', 404, "no such route"),
+            (b'{"id": 2, "route": "/api/curve", "body": {"curve": NaN}}', 400, "finite"),
+            (b'{"id": 3, "route": "/api/curve", "body": {}}', 400, "`curve` is missing"),
+        ]:
+            ws.send(message)
+            _, payload = ws.receive()
+            answer = json.loads(payload)
+            assert answer["status"] == status
+            assert named in answer["error"]
+        ws.send(b"\x00\x01", opcode=2)
+        assert json.loads(ws.receive()[1])["error"] == "messages must be text (JSON)"
+        ws.send(b"\x03\xe8", opcode=8)
+        assert ws.receive() == (8, b"\x03\xe8")
+    finally:
+        ws.close()
+
+
+@pytest.mark.parametrize(
+    ("origin", "expected"),
+    [(None, b"403"), ("http://evil.example", b"403"), ("default", b"101")],
+)
+def test_websocket_takes_only_the_page_s_own_origin(server, origin, expected):
+    ws = Socket(server, origin=origin)
+    try:
+        assert ws.status_line.split()[1] == expected
+    finally:
+        ws.close()
+
+
+def test_websocket_needs_an_upgrade(server):
+    status, answer = request(server, "GET", "/api/ws")
+    assert status == 400
+    assert "WebSocket" in answer["error"]
+
+
+@pytest.mark.parametrize(
+    ("send", "code"),
+    [
+        ({"payload": b"x" * 70_000}, 1009),  # over MAX_BODY
+        ({"payload": b"{}", "masked": False}, 1002),  # a browser always masks
+        ({"payload": b"{}", "opcode": 0}, 1002),  # a continuation of nothing
+    ],
+    ids=["oversized", "unmasked", "stray-continuation"],
+)
+def test_websocket_closes_on_protocol_errors(server, send, code):
+    ws = Socket(server)
+    try:
+        payload = send.pop("payload")
+        if len(payload) >= 1 << 16:
+            # a 64-bit length header: only the header is needed to refuse it
+            header = bytes([0x81, 0x80 | 127]) + len(payload).to_bytes(8, "big")
+            ws.connection.sendall(header)
+        else:
+            ws.send(payload, **send)
+        opcode, reason = ws.receive()
+        assert opcode == 8
+        assert int.from_bytes(reason[:2], "big") == code
+    finally:
+        ws.close()

@@ -132,6 +132,10 @@ def open_page(browser, url, watch, start=None):
             request_route.continue_()
 
     page.route("**/*", route)
+    page.on(
+        "websocket",
+        lambda ws: urlsplit(ws.url).netloc != allowed and watch.outside.append(ws.url),
+    )
     page.on("console", lambda m: m.type == "error" and watch.errors.append(m.text))
     page.on("pageerror", lambda e: watch.errors.append(str(e)))
     page.goto(url)
@@ -478,31 +482,26 @@ def test_the_car_turns_with_the_mouse_and_switches_mode(page):
 
 
 def test_a_server_error_is_shown_and_the_page_recovers(page, watch):
+    """A point that is not a number (JSON null) gets the server's 400, shown on the page."""
     logged = len(watch.errors)
-
-    def refuse(route):
-        route.fulfill(
-            status=400, content_type="application/json", body='{"error": "refused by the test"}'
-        )
-
-    page.route("**/api/curve", refuse)
-    try:
-        grab = handle(page, "point", 1)
-        drag(page, grab, (grab["x"] + 10, grab["y"] + 10))
-        assert state(page)["error"] == "refused by the test"
-        assert page.locator("#error").is_visible()
-        assert "refused by the test" in page.inner_text("#error")
-    finally:
-        page.unroute("**/api/curve", refuse)
-    grab = handle(page, "point", 1)
+    good = page.evaluate("window.explainer.state.points[0].slice()")
+    page.evaluate("window.explainer.state.points[0][0] = NaN")
+    grab = handle(page, "point", 2)
+    drag(page, grab, (grab["x"] + 10, grab["y"] + 10))
+    refused = state(page)["error"]
+    assert "curve.points[0]" in refused
+    assert "number" in refused
+    assert page.locator("#error").is_visible()
+    assert "curve.points[0]" in page.inner_text("#error")
+    page.evaluate(f"window.explainer.state.points[0] = {json.dumps(good)}")
+    grab = handle(page, "point", 2)
     drag(page, grab, (grab["x"] - 10, grab["y"] - 10))
     after = state(page)
     assert after["error"] is None
     assert not page.locator("#error").is_visible()
     assert_drawn_curve_is_hermite(after)
-    # Chromium logs each refused request as a console error; nothing else may be logged
-    refused = "the server responded with a status of 400"
-    assert all(refused in text for text in watch.errors[logged:]), watch.errors[logged:]
+    # Chromium logs each refused fetch as a console error; nothing else may be logged
+    assert all("status of 400" in text for text in watch.errors[logged:]), watch.errors[logged:]
     del watch.errors[logged:]
 
 

@@ -35,7 +35,7 @@ def accept_key(key: str) -> str:
     Examples
     --------
     >>> accept_key("dGhlIHNhbXBsZSBub25jZQ==")  # the RFC's own example
-    's3pPLMBiTxaQ9kYGzzHZRxOo+xo='
+    's3pPLMBiTxaQ9kYGzzhZRbK+xOo='
     """
     return base64.b64encode(hashlib.sha1((key + _GUID).encode()).digest()).decode()
 
