@@ -16,6 +16,7 @@ from hermite.__main__ import main
 from hermite.car import (
     CAR_FACES,
     CAR_SHAPE,
+    WINDOW_TITLE,
     CarRide,
     animate,
     animation_problem,
@@ -106,6 +107,84 @@ def test_car_command_writes_a_gif(tmp_path, capsys):
     with Image.open(out) as gif:
         assert gif.n_frames == 12
     plt.close("all")
+
+
+def test_car_gif_fills_its_frames_at_equal_scale(tmp_path, capsys):
+    out = tmp_path / "car.gif"
+    main(["car", "--out", str(out), "--frames", "2"])
+    capsys.readouterr()
+    with Image.open(out) as gif:
+        width, height = gif.size
+        pixels = np.asarray(gif.convert("L"))
+    # at most 700 x 600 pixels, the size MAX_GIF_FRAMES was set for
+    assert width >= 700, gif.size
+    assert width * height <= 700 * 600, gif.size
+    # what is drawn (anything not white) spans all but a thin margin of the frame
+    rows, cols = np.nonzero(pixels < 245)
+    spanned = (cols.max() - cols.min()) * (rows.max() - rows.min()) / (width * height)
+    assert spanned > 0.85, spanned
+    assert rows.min() < 0.05 * height
+    assert rows.max() > 0.95 * height
+    assert cols.min() < 0.05 * width
+    assert cols.max() > 0.95 * width
+    plt.close("all")
+
+
+def test_car_axes_are_labelled_and_at_equal_scale():
+    ride = CarRide()
+    animation = animate(ride, n_frames=1)
+    figure = plt.gcf()
+    ax = figure.axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x (m)", "y (m)", "z (m)")
+    spans = np.array([np.ptp(limits) for limits in (ax.get_xlim(), ax.get_ylim(), ax.get_zlim())])
+    # a metre is as long along every axis, and the box holds the track
+    np.testing.assert_allclose(ax.get_box_aspect() / ax.get_box_aspect()[0], spans / spans[0])
+    track = ride.table.evenly_spaced(n=400)
+    for (low, high), values in zip(
+        (ax.get_xlim(), ax.get_ylim(), ax.get_zlim()), track.T, strict=True
+    ):
+        assert low <= values.min()
+        assert values.max() <= high
+    low, high = ax.get_zlim()
+    z_ticks = [tick for tick in ax.get_zticks() if low <= tick <= high]
+    assert 2 <= len(z_ticks) <= 4, z_ticks  # few enough to read on the short z axis
+    assert figure.get_suptitle().startswith("hermite: a car on a closed track")
+    figure.canvas.draw()  # starts the animation (frame 0), as a window's first draw would
+    del animation
+    plt.close(figure)
+
+
+def test_car_window_is_titled_and_prints_nothing(monkeypatch, capsys):
+    import hermite.car
+
+    shown = []
+    monkeypatch.setattr(hermite.car, "has_display", lambda: True)
+
+    def show():  # what a window does first: draw (which starts the animation)
+        figure = plt.gcf()
+        figure.canvas.draw()
+        shown.append(figure.canvas.manager.get_window_title())
+
+    monkeypatch.setattr(plt, "show", show)
+    main(["car", "--frames", "3"])
+    assert shown == [WINDOW_TITLE]
+    assert capsys.readouterr().out == ""  # no "wrote None": nothing was written
+    plt.close("all")
+
+
+def test_has_display_reads_the_backend_and_the_environment(monkeypatch):
+    import hermite.car
+
+    assert not hermite.car.has_display()  # the tests run on Agg
+    monkeypatch.setattr(mpl, "get_backend", lambda: "QtAgg")
+    monkeypatch.setattr(hermite.car.sys, "platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert not hermite.car.has_display()
+    monkeypatch.setenv("DISPLAY", ":0")
+    assert hermite.car.has_display()
+    monkeypatch.setattr(hermite.car.sys, "platform", "darwin")
+    assert hermite.car.has_display()
 
 
 def test_car_command_without_a_display_writes_car_gif(tmp_path, monkeypatch, capsys):

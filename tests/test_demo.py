@@ -1,16 +1,15 @@
-"""The explainer, driven headless (Agg) through real matplotlib mouse events."""
+"""The explainer's figures, drawn headless (Agg) and written to files."""
 
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from matplotlib.backend_bases import MouseEvent
 from PIL import Image
 from scipy.integrate import quad
 
 from hermite.__main__ import main
-from hermite.demo import RACE_FRAMES, SAVED_FILES, TOGGLES, Explainer
+from hermite.demo import RACE_FRAMES, SAVED_FILES, TOGGLES, Explainer, save
 
 
 @pytest.fixture
@@ -18,32 +17,6 @@ def explainer():
     made = Explainer()
     yield made
     plt.close(made.figure)
-
-
-def send(explainer, name, pixel, button=1, dblclick=False):
-    """Deliver one mouse event at display coordinates ``pixel``, as a GUI backend would."""
-    canvas = explainer.figure.canvas
-    event = MouseEvent(name, canvas, *pixel, button=button, dblclick=dblclick)
-    canvas.callbacks.process(name, event)
-
-
-def pixel_of(explainer, where):
-    return explainer.ax.transData.transform(np.asarray(where, dtype=float))
-
-
-def data_at(explainer, pixel):
-    return explainer.ax.transData.inverted().transform(pixel)
-
-
-def drag(explainer, start, end):
-    """Press at data point ``start``, move to ``end`` in two steps, release; return the end."""
-    from_pixel, to_pixel = pixel_of(explainer, start), pixel_of(explainer, end)
-    send(explainer, "button_press_event", from_pixel)
-    send(explainer, "motion_notify_event", (from_pixel + to_pixel) / 2)
-    send(explainer, "motion_notify_event", to_pixel)
-    send(explainer, "button_release_event", to_pixel)
-    # a drag keeps the view, so the pixel still means the same data point
-    return data_at(explainer, to_pixel)
 
 
 def arc_length(spline, u):
@@ -59,97 +32,50 @@ def arc_length(spline, u):
     return total
 
 
-def test_dragging_a_point_moves_it_and_the_curve_follows(explainer):
-    before_points = explainer.points.copy()
-    before_curve = explainer.curve_line.get_xydata().copy()
-    target = before_points[2] + np.array([0.4, -0.6])
-    landed = drag(explainer, before_points[2], target)
-    np.testing.assert_allclose(explainer.points[2], landed, atol=1e-12)
-    np.testing.assert_allclose(landed, target, atol=0.02)  # within a pixel or so
-    np.testing.assert_array_equal(np.delete(explainer.points, 2, 0), np.delete(before_points, 2, 0))
-    # the spline is rebuilt through the new point, and the drawn curve is that spline
-    np.testing.assert_allclose(explainer.spline(2.0), landed, atol=1e-12)
-    drawn = explainer.curve_line.get_xydata()
-    np.testing.assert_allclose(drawn, explainer.spline(np.linspace(0, 4, len(drawn))), atol=1e-12)
-    assert np.abs(drawn - before_curve).max() > 0.3
-    # segments away from the point do not move: Hermite segments are local
-    np.testing.assert_allclose(drawn[:50], before_curve[:50], atol=1e-12)
+def legend_labels(explainer):
+    return [text.get_text() for text in explainer.ax.get_legend().get_texts()]
 
 
-def test_dragging_a_handle_changes_that_tangent(explainer):
-    tangents = explainer.tangents.copy()
-    handle = explainer.handles[1]
-    landed = drag(explainer, handle, handle + np.array([0.5, 0.5]))
-    np.testing.assert_allclose(explainer.tangents[1], 3 * (landed - explainer.points[1]))
-    np.testing.assert_allclose(explainer.spline(1.0, nu=1), explainer.tangents[1], atol=1e-12)
-    np.testing.assert_array_equal(np.delete(explainer.tangents, 1, 0), np.delete(tangents, 1, 0))
-    assert np.abs(explainer.tangents[1] - tangents[1]).max() > 1.0
+LAYERS = [
+    ("control points", lambda e: [e.point_dots]),
+    ("tangent handles", lambda e: [e.handle_dots, e.handle_lines]),
+    ("velocity vectors", lambda e: [e.velocity_arrows]),
+    ("table samples", lambda e: [e.sample_dots]),
+]
 
 
-def test_double_click_adds_a_point_where_it_belongs(explainer):
-    near_segment_2 = explainer.spline(2.5) + np.array([0.05, 0.05])
-    pixel = pixel_of(explainer, near_segment_2)
-    send(explainer, "button_press_event", pixel, dblclick=True)
-    assert len(explainer.points) == 6
-    clicked = data_at(explainer, pixel)
-    np.testing.assert_allclose(explainer.points[3], clicked, atol=0.02)
-    np.testing.assert_allclose(explainer.spline(3.0), explainer.points[3], atol=1e-12)
-    assert explainer.spline.n_segments == 5
-    assert explainer.t_slider.valmax == 5.0
-
-
-def test_right_click_deletes_a_point(explainer):
-    doomed = explainer.points[3].copy()
-    send(explainer, "button_press_event", pixel_of(explainer, doomed), button=3)
-    assert len(explainer.points) == 4
-    assert not np.any(np.all(explainer.points == doomed, axis=1))
-    assert explainer.spline.n_segments == 3
-
-
-def test_a_press_away_from_everything_changes_nothing(explainer):
-    points, tangents = explainer.points.copy(), explainer.tangents.copy()
-    drag(explainer, [6.0, -1.5], [7.0, -1.0])
-    np.testing.assert_array_equal(explainer.points, points)
-    np.testing.assert_array_equal(explainer.tangents, tangents)
-
-
-def click_toggle(explainer, label):
-    box = explainer.checks.labels[TOGGLES.index(label)].get_window_extent()
-    send(explainer, "button_press_event", ((box.x0 + box.x1) / 2, (box.y0 + box.y1) / 2))
-
-
-@pytest.mark.parametrize(
-    ("label", "artists"),
-    [
-        ("control points", lambda e: [e.point_dots]),
-        ("tangent handles", lambda e: [e.handle_dots, e.handle_lines]),
-        ("velocity vectors", lambda e: [e.velocity_arrows]),
-        ("table samples", lambda e: [e.sample_dots]),
-    ],
-)
-def test_toggles_hide_and_show(explainer, label, artists):
+@pytest.mark.parametrize(("label", "artists"), LAYERS)
+def test_layers_hide_and_show(explainer, label, artists):
     assert all(artist.get_visible() for artist in artists(explainer))
-    click_toggle(explainer, label)
+    explainer.set_visible(label, False)
     assert not any(artist.get_visible() for artist in artists(explainer))
     others = [name for name in TOGGLES if name != label]
     assert all(explainer.visible[name] for name in others)
-    click_toggle(explainer, label)
+    explainer.set_visible(label, True)
     assert all(artist.get_visible() for artist in artists(explainer))
 
 
-def test_hidden_points_cannot_be_grabbed(explainer):
-    click_toggle(explainer, "control points")
-    points = explainer.points.copy()
-    drag(explainer, points[2], points[2] + np.array([0.5, 0.5]))
-    np.testing.assert_array_equal(explainer.points, points)
+@pytest.mark.parametrize(("label", "artists"), LAYERS)
+def test_the_legend_lists_only_the_layers_shown(explainer, label, artists):
+    legend_artist = artists(explainer)[0]
+    everything = legend_labels(explainer)
+    assert legend_artist.get_label() in everything
+    assert everything[-1] == "P(t)"
+    explainer.set_visible(label, False)
+    assert legend_labels(explainer) == [
+        name for name in everything if name != legend_artist.get_label()
+    ]
+    explainer.set_visible(label, True)
+    assert legend_labels(explainer) == everything
 
 
-def test_samples_slider_readout_equals_the_error_computed_independently(explainer):
-    ax = explainer.samples_slider.ax
-    # press on the slider's track where value 24 sits
-    pixel = ax.transData.transform((24.0, 0.5))
-    send(explainer, "button_press_event", pixel)
-    send(explainer, "button_release_event", pixel)
+def test_an_unknown_layer_is_refused(explainer):
+    with pytest.raises(ValueError, match=r"`label` must be one of \(.*\), got 'grid'"):
+        explainer.set_visible("grid", False)
+
+
+def test_samples_readout_equals_the_error_computed_independently(explainer):
+    explainer.set_samples(24)
     k = explainer.samples_per_segment
     assert k == 24
     spline = explainer.spline
@@ -175,30 +101,41 @@ def test_race_arc_marker_advances_equal_distances_and_the_naive_one_does_not(exp
     spline = explainer.spline
     length = arc_length(spline, float(spline.n_segments))
     naive_s, arc_s = [], []
-    for _ in range(RACE_FRAMES // 2):
-        explainer.advance()  # the animation timer's callback
+    for frame in range(1, RACE_FRAMES // 2 + 1):
+        explainer.show_race_frame(frame)
         naive_u, arc_u = explainer.race_parameters()
         for name, u, trace in (("naive", naive_u, naive_s), ("arc", arc_u, arc_s)):
-            marker = explainer.race_markers[name][1]
+            marker = explainer.race_markers[name][0]
             np.testing.assert_allclose(marker.get_xydata()[0], spline(u), atol=1e-12)
             trace.append(arc_length(spline, u))
     arc_steps, naive_steps = np.diff(arc_s), np.diff(naive_s)
     np.testing.assert_allclose(arc_steps, length / RACE_FRAMES, rtol=0, atol=1e-9 * length)
     assert naive_steps.max() > 2.0 * naive_steps.min()
+    explainer.show_race_frame(RACE_FRAMES + 3)  # frames count modulo a lap
+    assert explainer.race_frame == 3
 
 
-def test_timer_drives_the_race(explainer):
-    timer = explainer.start_animation()
-    try:
-        for callback, _, _ in timer.callbacks:
-            callback()
-        assert explainer.race_frame == 1
-    finally:
-        timer.stop()
+def test_the_race_is_shown_where_its_markers_are_farthest_apart(explainer):
+    # at the lap's start both markers sit on P0: the still and the GIF's first frame show
+    # instead the frame at which they are farthest apart along the curve
+    reference = explainer.reference
+
+    def gap(frame):
+        naive, arc = explainer.race_parameters(frame)
+        return abs(float(reference.distance_at(naive) - reference.distance_at(arc)))
+
+    gaps = [gap(frame) for frame in range(RACE_FRAMES)]
+    assert explainer.race_start == int(np.argmax(gaps))
+    assert explainer.race_frame == explainer.race_start
+    assert gaps[0] == 0.0
+    assert gaps[explainer.race_start] > 0.1 * reference.length
+    naive_dot, arc_dot = (explainer.race_markers[name][0] for name in ("naive", "arc"))
+    apart = np.linalg.norm(naive_dot.get_xydata()[0] - arc_dot.get_xydata()[0])
+    assert apart > 0.05 * reference.length
 
 
-def test_t_slider_reads_out_position_velocity_and_speed(explainer):
-    explainer.t_slider.set_val(2.25)
+def test_t_reads_out_position_velocity_and_speed(explainer):
+    explainer.set_t(2.25)
     np.testing.assert_allclose(explainer.marker.get_xydata()[0], explainer.spline(2.25))
     velocity = explainer.spline(2.25, nu=1)
     text = explainer.readout.get_text()
@@ -214,14 +151,62 @@ def test_inputs_are_copied_and_validated():
     points = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
     explainer = Explainer(points)
     try:
-        explainer.points[0] = 5.0
-        assert points[0, 0] == 0.0
+        points[0] = 5.0
+        assert explainer.points[0, 0] == 0.0
+        assert not explainer.points.flags.writeable
+        assert not explainer.tangents.flags.writeable
     finally:
         plt.close(explainer.figure)
     with pytest.raises(ValueError, match=r"`points` must have shape \(n, 2\)"):
         Explainer([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
     with pytest.raises(ValueError, match="`tangents` must have the shape of `points`"):
         Explainer(points, tangents=[[1.0, 0.0]])
+
+
+def test_save_hides_layers_in_the_toggled_figure_and_restores_them(explainer, tmp_path):
+    drawn = []  # the legend and layers as each PNG is written
+    write = explainer.figure.savefig
+
+    def record(path, **options):
+        drawn.append((legend_labels(explainer), dict(explainer.visible)))
+        write(path, **options)
+
+    explainer.figure.savefig = record
+    written = explainer.save(tmp_path, race_frames=2)
+    assert [path.name for path in written] == list(SAVED_FILES)
+    (opening, shown), (toggled, shown_toggled) = drawn
+    assert opening == ["control points", "tangent handles P + T/3", "velocity P'(t) / 4",
+                       "table samples", "P(t)"]  # fmt: skip
+    assert all(shown.values())
+    assert toggled == ["control points", "table samples", "P(t)"]
+    assert not shown_toggled["tangent handles"]
+    assert not shown_toggled["velocity vectors"]
+    # the explainer is left as it was
+    assert legend_labels(explainer) == opening
+    assert explainer.samples_per_segment == 10
+    assert explainer.race_frame == explainer.race_start
+
+
+def _centre_of(colour, pixels, tolerance=40):
+    near = np.all(np.abs(pixels.astype(int) - colour) <= tolerance, axis=-1)
+    rows, cols = np.nonzero(near)
+    assert len(rows) > 20, colour  # the marker is drawn
+    return np.array([cols.mean(), rows.mean()])
+
+
+def test_race_gif_is_large_and_its_first_frame_shows_two_places(tmp_path):
+    written = save(tmp_path, race_frames=4)
+    assert [path.name for path in written] == list(SAVED_FILES)
+    assert plt.get_fignums() == []  # save closes what it drew
+    with Image.open(tmp_path / "race.gif") as gif:
+        assert gif.size == (960, 420)
+        assert gif.n_frames == 4
+        gif.seek(0)
+        first = np.asarray(gif.convert("RGB"))
+    # the marker and trail of equal steps of t are tab:orange, those of distance tab:blue
+    orange = _centre_of((255, 127, 14), first)
+    blue = _centre_of((31, 119, 180), first)
+    assert np.linalg.norm(orange - blue) > 60, (orange, blue)
 
 
 def test_demo_save_writes_images(tmp_path, capsys):
@@ -238,46 +223,6 @@ def test_demo_save_writes_images(tmp_path, capsys):
     with Image.open(target / "race.gif") as gif:
         assert gif.n_frames == RACE_FRAMES
     plt.close("all")
-
-
-def test_demo_without_a_display_writes_files(tmp_path, monkeypatch, capsys):
-    monkeypatch.chdir(tmp_path)
-    main(["demo"])
-    assert "no display" in capsys.readouterr().out
-    assert (tmp_path / "hermite-demo" / "explainer.png").is_file()
-    plt.close("all")
-
-
-def test_with_a_display_the_programs_open_windows(monkeypatch):
-    import hermite.demo
-
-    shown = []
-    monkeypatch.setattr(hermite.demo, "has_display", lambda: True)
-
-    def show():  # what a window does first: draw (which starts an animation)
-        plt.gcf().canvas.draw()
-        shown.append(plt.gcf())
-
-    monkeypatch.setattr(plt, "show", show)
-    main(["demo"])
-    main(["car", "--frames", "3"])
-    assert len(shown) == 2
-    plt.close("all")
-
-
-def test_has_display_reads_the_backend_and_the_environment(monkeypatch):
-    import hermite.demo
-
-    assert not hermite.demo.has_display()  # the tests run on Agg
-    monkeypatch.setattr(hermite.demo.mpl, "get_backend", lambda: "QtAgg")
-    monkeypatch.setattr(hermite.demo.sys, "platform", "linux")
-    monkeypatch.delenv("DISPLAY", raising=False)
-    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    assert not hermite.demo.has_display()
-    monkeypatch.setenv("DISPLAY", ":0")
-    assert hermite.demo.has_display()
-    monkeypatch.setattr(hermite.demo.sys, "platform", "darwin")
-    assert hermite.demo.has_display()
 
 
 def test_car_command_refuses_bad_numbers(capsys):

@@ -82,6 +82,17 @@ def esc(text: str) -> str:
     return re.escape(text)
 
 
+def hide_layer(label):
+    """Hide the layer ``label`` of a default explainer's figure, then close the figure."""
+    import matplotlib.pyplot as plt
+
+    explainer = Explainer()
+    try:
+        explainer.set_visible(label, False)
+    finally:
+        plt.close(explainer.figure)
+
+
 def late_follower() -> Follower:
     """A follower whose clock is near the largest float."""
     follower = Follower(table2d())
@@ -1251,6 +1262,15 @@ CASES = [
         ValueError,
         esc("`tangents` must have the shape of `points`, (2, 2), got (1, 2)"),
         id="demo-tangent-count",
+    ),
+    pytest.param(
+        lambda: hide_layer("grid"),
+        ValueError,
+        esc(
+            "`label` must be one of ('control points', 'tangent handles', "
+            "'velocity vectors', 'table samples'), got 'grid'"
+        ),
+        id="demo-unknown-layer",
     ),
 ]
 

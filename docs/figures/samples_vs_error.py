@@ -38,5 +38,6 @@ axes.annotate(
 axes.set_xlabel("samples per segment $k$")
 axes.set_ylabel("max $|s(\\mathrm{param\\_at}(d)) - d|$")
 axes.set_title(f"49 segments, length {certified.length:.2f}: fitted slope {slope:.2f}")
-axes.legend(fontsize=8, loc="lower left")
+# upper right: the curves fall away from it, and the note on the green lines is at lower left
+axes.legend(fontsize=8, loc="upper right")
 axes.set_ylim(1e-10, 30)

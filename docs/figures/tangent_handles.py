@@ -17,12 +17,17 @@ for scale, style in [(3.0, ":"), (6.0, "-"), (12.0, "--")]:
     left.plot(*curve.T, style, color="0.25", lw=1.6, label=f"$|T| = {scale:g}$")
 segment = hermite.HermiteSpline(points, 6.0 * direction)
 control = segment.to_bezier()[0]  # [P0, P0 + T0/3, P1 - T1/3, P1]
-for start, tip, name in [(0, 1, "$T_0/3$"), (3, 2, "$-T_1/3$")]:
+# Each label sits on the outer side of its arrow's tip (left of T0/3, right of -T1/3): the
+# curves bend inwards from the arrows, so nothing is drawn there.
+for start, tip, name, side in [(0, 1, "$T_0/3$", -1), (3, 2, "$-T_1/3$", 1)]:
     left.annotate(
         "", control[tip], control[start],
         arrowprops={"arrowstyle": "-|>", "color": "tab:green", "lw": 1.5},
     )  # fmt: skip
-    left.annotate(name, control[tip], textcoords="offset points", xytext=(4, 2), color="tab:green")
+    left.annotate(
+        name, control[tip], textcoords="offset points", xytext=(6 * side, 0), color="tab:green",
+        ha="left" if side > 0 else "right", va="center",
+    )  # fmt: skip
 left.plot(*points.T, "o", color="black", ms=5)
 left.annotate("$P_0$", points[0], textcoords="offset points", xytext=(-14, -10))
 left.annotate("$P_1$", points[1], textcoords="offset points", xytext=(4, -10))

@@ -95,7 +95,7 @@ def _use_window(wanted: bool) -> bool:
     """Pick matplotlib's backend: a window if wanted and possible, else files (Agg)."""
     import matplotlib as mpl
 
-    from hermite.demo import has_display
+    from hermite.car import has_display
 
     if wanted and has_display():
         return True

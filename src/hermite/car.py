@@ -11,6 +11,8 @@ Run it with ``python -m hermite car`` (a window) or ``python -m hermite car --ou
 
 from __future__ import annotations
 
+import os
+import sys
 from dataclasses import dataclass, field
 from importlib import resources
 from typing import TYPE_CHECKING, Any
@@ -25,6 +27,7 @@ from hermite.tangents import catmull_rom
 
 if TYPE_CHECKING:
     from matplotlib.animation import FuncAnimation
+    from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d import Axes3D
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
@@ -33,6 +36,7 @@ if TYPE_CHECKING:
 __all__ = [
     "CAR_FACES",
     "CAR_SHAPE",
+    "WINDOW_TITLE",
     "CarRide",
     "animate",
     "animation_problem",
@@ -40,7 +44,14 @@ __all__ = [
     "car_vertices",
     "demo_track",
     "draw_car",
+    "has_display",
 ]
+
+# The title of the car's window (``python -m hermite car`` with a display).
+WINDOW_TITLE = "hermite: car on the 3D track"
+_DRAFT_SIZE = (9.5, 7.0)  # inches: the figure is drawn once at this size, then fitted
+_MARGIN = 0.1  # inches of white round the drawing of the fitted figure
+_TITLE_ROOM = 0.4  # inches above it for the title
 
 # The car in its own frame, in metres: +X forward, +Y left, +Z up, the origin on the path under
 # the middle of the car. A box for the cabin end and a wedge for the nose, so the heading shows.
@@ -188,35 +199,47 @@ def draw_car(
 def animate(ride: CarRide, n_frames: int = 120, scale: float = 2.0) -> FuncAnimation:
     """One lap of ``ride`` as a matplotlib animation of ``n_frames`` frames.
 
-    The figure shows the track, the car, and the car's up axis as a short line above its roof.
-    Frame ``k`` shows the car at time ``k * ride.lap_time / n_frames``; its pose is computed
-    when the frame is drawn, so neither memory nor the time to build the animation grows with
-    ``n_frames``.
+    The figure shows the track, the car, and the car's up axis as a short line above its roof,
+    at equal scale on all three axes (metres), sized to fit the track with little margin; its
+    window, where there is one, is titled :data:`WINDOW_TITLE`. Frame ``k`` shows the car at
+    time ``k * ride.lap_time / n_frames``; its pose is computed when the frame is drawn, so
+    neither memory nor the time to build the animation grows with ``n_frames``.
     """
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation
+    from matplotlib.ticker import MaxNLocator
 
     if n_frames < 1:
         raise ValueError(f"`n_frames` must be at least 1, got {n_frames!r}")
-    figure = plt.figure(figsize=(7.0, 6.0))
-    ax: Axes3D = figure.add_subplot(projection="3d")
+    figure = plt.figure(figsize=_DRAFT_SIZE)
+    if figure.canvas.manager is not None:  # None for a figure made outside pyplot
+        figure.canvas.manager.set_window_title(WINDOW_TITLE)
+    ax: Axes3D = figure.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d")
     track = ride.table.evenly_spaced(n=400)
     ax.plot(*track.T, color="0.4", linewidth=1.0)
-    lows, highs = track.min(axis=0), track.max(axis=0)
-    middle, reach = (lows + highs) / 2, (highs - lows).max() / 2 + 2 * scale
-    ax.set_xlim(middle[0] - reach, middle[0] + reach)
-    ax.set_ylim(middle[1] - reach, middle[1] + reach)
-    ax.set_zlim(middle[2] - reach / 4, middle[2] + reach / 4)
-    ax.set_box_aspect((4, 4, 1))
+    # room for the car (4.2 m long at scale 1) round the track and its up line (3 * scale) above
+    lows = track.min(axis=0) - np.array([2 * scale, 2 * scale, 0.0])
+    highs = track.max(axis=0) + np.array([2 * scale, 2 * scale, 3 * scale])
+    ax.set_xlim(lows[0], highs[0])
+    ax.set_ylim(lows[1], highs[1])
+    ax.set_zlim(lows[2], highs[2])
+    ax.set_box_aspect(highs - lows)  # equal scale: a metre is as long along z as along x
+    ax.zaxis.set_major_locator(MaxNLocator(nbins=3, integer=True))
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"hermite: a car on a closed track ({ride.mode.replace('_', '-')} frames)")
+    ax.set_zlabel("z (m)")
 
     # each frame's pose is computed when that frame is drawn: memory does not grow with n_frames
     step = ride.lap_time / n_frames
     position, orientation = ride.pose(0.0)
     car = draw_car(ax, position, orientation, scale)
     (up_line,) = ax.plot(*_up_segment(position, orientation, scale), color="tab:blue")
+    _fit_figure(figure, ax)
+    figure.suptitle(
+        f"hermite: a car on a closed track ({ride.mode.replace('_', '-')} frames)",
+        y=1.0 - 0.5 * _TITLE_ROOM / figure.get_figheight(),
+        va="center",
+    )
 
     def show(frame: int) -> tuple[Any, ...]:
         position, orientation = ride.pose(frame * step)
@@ -230,10 +253,46 @@ def animate(ride: CarRide, n_frames: int = 120, scale: float = 2.0) -> FuncAnima
     )
 
 
+def _fit_figure(figure: Figure, ax: Axes3D) -> None:
+    """Shrink ``figure`` round what ``ax`` draws, leaving :data:`_TITLE_ROOM` at the top.
+
+    A 3D axes draws its box inside its rectangle at a size set by the rectangle's size, so the
+    rectangle keeps its size in inches and only moves: the drawing is the same, less the empty
+    margins. What counts is the three axes (panes, ticks, tick labels and labels).
+    """
+    from matplotlib.transforms import Bbox
+
+    figure.canvas.draw()  # the 3D projection and the label places are set while drawing
+    renderer = figure.canvas.get_renderer()  # type: ignore[attr-defined]
+    axes = (ax.xaxis, ax.yaxis, ax.zaxis)
+    drawn = Bbox.union(
+        [axis.get_tightbbox(renderer) for axis in axes]
+        + [axis.pane.get_window_extent(renderer) for axis in axes]
+    )
+    dpi = figure.dpi
+    margin, top = _MARGIN * dpi, _TITLE_ROOM * dpi
+    width, height = drawn.width + 2 * margin, drawn.height + 2 * margin + top
+    place = ax.get_position().transformed(figure.transFigure)  # pixels
+    left, bottom = place.x0 - drawn.x0 + margin, place.y0 - drawn.y0 + margin
+    figure.set_size_inches(width / dpi, height / dpi)
+    ax.set_position((left / width, bottom / height, place.width / width, place.height / height))
+
+
 def _up_segment(position: FloatArray, orientation: FloatArray, scale: float) -> FloatArray:
     """The car's up axis as a line from its origin: x, y and z rows of the two ends."""
     up = position + 3 * scale * to_matrix(orientation)[..., 2]
     return np.stack([position, up], axis=1)
+
+
+def has_display() -> bool:
+    """Whether a matplotlib window can open here (a GUI backend and, on Linux, a display)."""
+    import matplotlib as mpl
+
+    if mpl.get_backend().lower() in {"agg", "pdf", "ps", "svg", "cairo", "template"}:
+        return False
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
 
 
 def animation_problem(out: str) -> str | None:
