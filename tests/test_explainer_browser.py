@@ -458,6 +458,7 @@ def test_idle_page_and_server_use_next_to_no_cpu(page, server):
     page.wait_for_timeout(1000)
     server_pid = server[0].pid
     browser_pids = [pid for pid in descendants(os.getpid()) if pid != server_pid]
+    assert len(browser_pids) >= 3  # playwright's driver, Chromium's browser and renderer
     window = 5.0
     before = cpu_seconds([server_pid]), cpu_seconds(browser_pids)
     time.sleep(window)

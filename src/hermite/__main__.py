@@ -1,8 +1,11 @@
 """``python -m hermite``: the explainer, the car, or a printed path.
 
-- ``python -m hermite demo [--save DIR]``: the interactive explainer (:mod:`hermite.demo`);
-  with ``--save``, or where no window can open, it writes images to ``DIR`` instead
-  (``hermite-demo`` by default). ``DIR`` and any missing parent directories are created.
+- ``python -m hermite demo [--port N] [--no-browser] [--save DIR]``: the interactive
+  explainer, a web page served on ``127.0.0.1`` (:mod:`hermite.explainer`; a free port unless
+  ``--port``). It prints the address as ``http://127.0.0.1:PORT/`` on its own line, opens it
+  in the default browser unless ``--no-browser``, and stops on Ctrl-C. With ``--save`` it
+  serves nothing and writes the explainer's figures (PNG and GIF, :mod:`hermite.demo`) to
+  ``DIR`` instead; ``DIR`` and any missing parent directories are created.
 - ``python -m hermite car [--out FILE] [--mode up_vector] [--frames N] [--speed V]``: the car
   on the 3D track (:mod:`hermite.car`), live in a window or written to ``FILE``, a ``.gif`` or
   an ``.mp4`` (which needs ffmpeg); missing parent directories of ``FILE`` are created.
@@ -12,12 +15,14 @@
   bar, so that no later first call pauses (see :func:`hermite.warm_up`).
 - ``python -m hermite`` or ``python -m hermite path``: print points along a Catmull-Rom path.
 
-The first two need matplotlib: ``pip install 'hermite[demo]'``.
+Drawing with matplotlib (``demo --save`` and ``car``) needs ``pip install 'hermite[demo]'``;
+the explainer page needs nothing beyond hermite's own dependencies.
 
 Errors never show a traceback: the program prints one line naming the argument and the
 problem, ``python -m hermite car: error: --out: ...``, on standard error, and exits with
 
-- status 2 for a usage error: a bad argument value, found before any work is done. Besides
+- status 2 for a usage error: a bad argument value, found before any work is done (for
+  ``demo``, a port out of range or one already taken). Besides
   argparse's own checks (which also print the usage line first), these are frame counts and
   speeds out of range, output names that are neither ``.gif`` nor ``.mp4``, an MP4 without
   ffmpeg, and output places that cannot be written: the output directory is created and a
@@ -48,7 +53,7 @@ from hermite.frames import FrameMode
 # 0.1 s per frame drawn it is hours of drawing, and at the default speed 10,000 frames a second,
 # past any screen's rate.
 MAX_FRAMES = 100_000
-# matplotlib's GIF writer keeps every frame (about 2 MB each at the car's 700 x 600 pixels) in
+# matplotlib's GIF writer keeps every frame (about 2 MB each at the car's 803 x 512 pixels) in
 # memory until it writes the file at the end: 1,000 frames (a 60 fps lap at the default speed
 # fits) is about 2 GB.
 MAX_GIF_FRAMES = 1_000
