@@ -316,7 +316,7 @@ def test_the_toggles_are_check_boxes_a_user_can_click(page):
 
 @pytest.mark.parametrize("samples", [2, 5, 16])
 def test_the_samples_slider_readouts_equal_a_numpy_chord_table_with_quad(page, samples):
-    page.evaluate(f"window.explainer.setSamples({samples})")
+    page.locator("#samples").fill(str(samples))  # the slider itself: an input event
     settle(page)
     current = state(page)
     assert current["samples"] == samples
@@ -425,14 +425,32 @@ def test_drag_latency_on_a_50_point_curve(browser, server, watch):
 
 
 def cpu_seconds(pids):
-    total = 0.0
+    """User and system CPU seconds of each live process in ``pids``: ``{pid: seconds}``."""
+    seconds = {}
     for pid in pids:
         try:
             fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
         except OSError:
             continue
-        total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-    return total
+        seconds[pid] = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    return seconds
+
+
+def cpu_shares(groups, window):
+    """Share of one core each group of processes uses over the same ``window`` seconds.
+
+    ``groups`` maps a name to process ids; processes that start or end inside the window are
+    left out (their CPU time cannot be split).
+    """
+    pids = [pid for group in groups.values() for pid in group]
+    before = cpu_seconds(pids)
+    time.sleep(window)
+    after = cpu_seconds(pids)
+    alive = before.keys() & after.keys()
+    return {
+        name: sum(after[pid] - before[pid] for pid in group if pid in alive) / window
+        for name, group in groups.items()
+    }
 
 
 def descendants(root):
@@ -460,14 +478,10 @@ def test_idle_page_and_server_use_next_to_no_cpu(page, server):
     browser_pids = [pid for pid in descendants(os.getpid()) if pid != server_pid]
     assert len(browser_pids) >= 3  # playwright's driver, Chromium's browser and renderer
     window = 5.0
-    before = cpu_seconds([server_pid]), cpu_seconds(browser_pids)
-    time.sleep(window)
-    after = cpu_seconds([server_pid]), cpu_seconds(browser_pids)
-    server_share = (after[0] - before[0]) / window
-    browser_share = (after[1] - before[1]) / window
+    shares = cpu_shares({"server": [server_pid], "browser": browser_pids}, window)
     print(
-        f"\nidle for {window:.0f} s: server {100 * server_share:.1f}% of a core, "
-        f"browser and driver {100 * browser_share:.1f}% of a core"
+        f"\nidle for {window:.0f} s: server {100 * shares['server']:.1f}% of a core, "
+        f"browser and driver {100 * shares['browser']:.1f}% of a core"
     )
     assert not page.evaluate("window.explainer.state.race.playing")
 
