@@ -7,6 +7,8 @@ the problem, and a server that keeps serving.
 
 from __future__ import annotations
 
+import _thread
+import errno
 import http.client
 import json
 import os
@@ -611,3 +613,59 @@ def test_websocket_closes_on_protocol_errors(server, send, code):
         assert int.from_bytes(reason[:2], "big") == code
     finally:
         ws.close()
+
+
+def test_serve_in_process_prints_the_url_opens_it_and_stops_on_ctrl_c(capsys, monkeypatch):
+    opened = []
+    monkeypatch.setattr(explainer.webbrowser, "open", opened.append)
+    served = []
+
+    def ready(server):
+        def visit():
+            served.append(request(server, "GET", "/api/start")[0])
+            _thread.interrupt_main()  # Ctrl-C: KeyboardInterrupt in the serving thread
+
+        served.append(server)
+        threading.Thread(target=visit, daemon=True).start()
+
+    explainer.serve(0, on_ready=ready, verbose=True)
+    out = capsys.readouterr().out.splitlines()
+    assert served[1] == 200
+    assert served[0].url in out
+    assert out[-1] == "explainer stopped"
+    for _ in range(100):
+        if opened:
+            break
+        time.sleep(0.05)
+    assert opened == [served[0].url]
+
+
+def test_warm_up_answers_every_route_of_the_opening_curve():
+    assert explainer.warm_up() >= 0.0
+
+
+def test_the_demo_command_in_process(monkeypatch, capsys):
+    from hermite.__main__ import main
+
+    calls = []
+    monkeypatch.setattr(
+        explainer, "serve", lambda port, open_browser: calls.append((port, open_browser))
+    )
+    main(["demo", "--no-browser", "--port", "0"])
+    main(["demo"])
+    assert calls == [(0, False), (0, True)]
+    with pytest.raises(SystemExit) as stop:
+        main(["demo", "--port", "-1"])
+    assert stop.value.code == 2
+    assert "--port: must lie in [0, 65535]" in capsys.readouterr().err
+
+    def taken(port, open_browser):
+        raise OSError(errno.EADDRINUSE, "Address already in use")
+
+    monkeypatch.setattr(explainer, "serve", taken)
+    with pytest.raises(SystemExit) as stop:
+        main(["demo", "--port", "8000"])
+    assert stop.value.code == 2
+    assert (
+        "--port: cannot listen on 127.0.0.1:8000: Address already in use" in capsys.readouterr().err
+    )

@@ -247,6 +247,19 @@ def test_dragging_a_linked_handle_moves_both_and_shift_breaks_them(page):
     assert_drawn_curve_is_hermite(broken)
 
 
+def test_double_click_on_a_handle_links_the_pair_again(page):
+    grab = handle(page, "in", 2)
+    drag(page, grab, (grab["x"] + 15, grab["y"] + 30), modifier="Alt")
+    assert state(page)["broken"][2]
+    grab = handle(page, "in", 2)
+    page.mouse.dblclick(grab["x"], grab["y"])
+    settle(page)
+    linked = state(page)
+    assert not linked["broken"][2]
+    assert linked["tangentsIn"][2] == linked["tangentsOut"][2]
+    assert_drawn_curve_is_hermite(linked)
+
+
 def test_double_click_adds_a_point_where_it_belongs(page):
     before = state(page)
     points = handles(page, "point")
@@ -287,6 +300,17 @@ def test_right_click_deletes_a_point(page):
     after = state(page)
     assert len(after["points"]) == len(before["points"]) - 1
     assert after["points"] == before["points"][:-1]
+    assert_drawn_curve_is_hermite(after)
+
+
+def test_delete_key_removes_the_point_under_the_mouse(page):
+    before = state(page)
+    target = handles(page, "point")[1]
+    page.mouse.move(target["x"], target["y"])
+    page.keyboard.press("Delete")
+    settle(page)
+    after = state(page)
+    assert after["points"] == before["points"][:1] + before["points"][2:]
     assert_drawn_curve_is_hermite(after)
 
 
@@ -442,6 +466,17 @@ def test_idle_page_and_server_use_next_to_no_cpu(page, server):
 
 def test_the_car_turns_with_the_mouse_and_switches_mode(page):
     page.locator("text=The original project").first.scroll_into_view_if_needed()
+    page.evaluate("window.explainer.pauseCar()")
+    view = page.locator("#car-canvas")
+    box = view.bounding_box()
+    before = view.screenshot()
+    middle = (box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    page.mouse.move(*middle)
+    page.mouse.down()
+    page.mouse.move(middle[0] + 120, middle[1] + 30, steps=8)
+    page.mouse.up()
+    page.wait_for_timeout(100)
+    assert view.screenshot() != before  # the same paused frame, seen from elsewhere
     page.evaluate("window.explainer.setCarMode('up_vector')")
     settle(page)
     assert state(page)["car"]["mode"] == "up_vector"

@@ -378,9 +378,9 @@ def serve(
     threading.Thread(target=compile_kernels, name="hermite-warm-up", daemon=True).start()
     if open_browser:
         threading.Thread(target=webbrowser.open, args=(server.url,), daemon=True).start()
-    if on_ready is not None:
-        on_ready(server)
     try:
+        if on_ready is not None:
+            on_ready(server)
         server.serve_forever()
     except KeyboardInterrupt:
         print("\nexplainer stopped", flush=True)
