@@ -646,7 +646,7 @@ CASES = [
     pytest.param(
         lambda: FrameTable(table3d(), roll=0.5),
         ValueError,
-        esc("`roll` must be a pair (distances, angles)"),
+        esc("`roll` must be a pair (distances, angles) of 1-D arrays, got float"),
         id="frames-roll-not-a-pair",
     ),
     pytest.param(
@@ -658,15 +658,28 @@ CASES = [
     pytest.param(
         lambda: FrameTable(table3d(), roll=([0.0, 1.0], [0.0])),
         ValueError,
-        esc(
-            "`roll` needs as many angles as distances (at least one), got 2 distances and 1 angles"
-        ),
+        esc("`roll` needs as many angles as distances, at least 2 keys, got 2 distances and 1"),
         id="frames-roll-count-mismatch",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), roll=([0.5], [0.2])),
+        ValueError,
+        esc("`roll` needs as many angles as distances, at least 2 keys, got 1 distances and 1"),
+        id="frames-roll-single-key",
+    ),
+    pytest.param(
+        lambda: FrameTable(table3d(), roll=[0.0, 0.3]),
+        ValueError,
+        esc(
+            "`roll` must be a pair (distances, angles) of 1-D arrays, got shapes () and () "
+            "(a constant bank of angle a is two keys: ([0, length], [a, a]))"
+        ),
+        id="frames-roll-list-of-two-numbers",
     ),
     pytest.param(
         lambda: FrameTable(table3d(), roll=([], [])),
         ValueError,
-        esc("`roll` needs as many angles as distances (at least one), got 0 distances and 0"),
+        esc("`roll` needs as many angles as distances, at least 2 keys, got 0 distances and 0"),
         id="frames-roll-empty",
     ),
     pytest.param(

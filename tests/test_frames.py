@@ -11,7 +11,8 @@ References, none of them taken from :mod:`hermite.frames`:
   ``(dN/ds) . B = 0`` and the frame turns by at most the tangent's turn; the up-vector normal is
   ``up - (up . T) T`` normalised;
 * ``scipy.spatial.transform.Rotation`` (``scalar_first=True``) for the quaternions' matrices and
-  ``scipy.interpolate.CubicSpline`` for roll keys.
+  ``scipy.interpolate.PchipInterpolator`` for roll keys, besides their rule checked directly
+  (exact at keys, monotone between them, held outside).
 
 Tolerances. Frame vectors are unit vectors built from O(1) values in a few dozen operations, so
 1e-12 leaves three orders of magnitude for rounding; the rotation-minimizing angle error is
@@ -29,7 +30,7 @@ import pickle
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import PchipInterpolator
 from scipy.spatial.transform import Rotation
 
 import hermite
@@ -831,9 +832,9 @@ def test_up_vector_frames_stay_orthonormal_near_vertical(tilt):
 # -- roll ----------------------------------------------------------------------------------------
 
 
-def roll_angles(name, mode, roll):
+def roll_angles(name, mode, roll, s=None):
     table = table_of(name)
-    s = np.linspace(0.0, table.length, 301)
+    s = np.linspace(0.0, table.length, 301) if s is None else s
     free_t, free_n, _ = frames_of(name, mode).frames_by_distance(s)
     tangent, normal, binormal = FrameTable(table, mode=mode, roll=roll).frames_by_distance(s)
     assert_orthonormal_frames(tangent, normal, binormal)
@@ -841,21 +842,51 @@ def roll_angles(name, mode, roll):
     return s, signed_angle(free_n, normal, tangent)
 
 
+def assert_roll_keys_rule(s, angle, keys, angles, sampled=None):
+    """Exact at the keys, monotone from one key to the next (so within their two angles).
+
+    ``sampled``: how many of the keys, from the first, are among ``s`` (default all).
+    """
+    for key, value in list(zip(keys, angles, strict=True))[:sampled]:
+        assert np.abs(angle[s == key] - value).max() <= TOL
+    for k in range(len(keys) - 1):
+        inside = (s >= keys[k]) & (s <= keys[k + 1])
+        low, high = sorted((angles[k], angles[k + 1]))
+        assert angle[inside].min() >= low - TOL
+        assert angle[inside].max() <= high + TOL
+        way = 1.0 if angles[k + 1] >= angles[k] else -1.0
+        assert (way * np.diff(angle[inside])).min() >= -2 * TOL
+
+
+ROLL_KEYS = {  # angles in degrees, at evenly spaced distances
+    "bump": [0.0, 0.0, 20.0, 0.0, 0.0],  # a natural cubic spline rolled -16.2 degrees between
+    "peak": [0.0, 20.0, 0.0],  # a natural cubic spline reached 179 degrees past the keys
+    "two": [5.0, -30.0],  # two keys extrapolated linearly
+    "mixed": [17.0, -69.0, 143.0, 23.0, 23.0, -40.0],
+}
+
+
 @pytest.mark.parametrize("mode", FRAME_MODES)
-def test_roll_keys_are_interpolated_by_a_natural_cubic_spline(mode):
+@pytest.mark.parametrize("keyed", sorted(ROLL_KEYS))
+def test_roll_keys_have_no_overshoot_and_hold_outside(mode, keyed):
     length = table_of("walk5").length
-    keys = np.array([0.5, 2.0, 3.5, length - 0.5])
-    angles = np.array([0.3, -1.2, 2.5, 0.4])
-    s, angle = roll_angles("walk5", mode, (keys, angles))
-    inside = (s >= keys[0]) & (s <= keys[-1])
-    expected = CubicSpline(keys, angles, bc_type="natural")(s[inside])
-    assert np.abs(wrap(angle[inside] - expected)).max() <= TOL
+    angles = np.radians(ROLL_KEYS[keyed])
+    keys = np.linspace(0.5, length - 0.5, angles.size)
+    s = np.union1d(np.linspace(0.0, length, 1201), keys)
+    s, angle = roll_angles("walk5", mode, (keys, angles), s)
+    assert_roll_keys_rule(s, angle, keys, angles)
+    assert np.abs(angle[s <= keys[0]] - angles[0]).max() <= TOL  # held before the first key
+    assert np.abs(angle[s >= keys[-1]] - angles[-1]).max() <= TOL  # and after the last
+    # the rule named in the docs: scipy's PCHIP (Fritsch-Carlson slopes), clamped at the ends
+    expected = PchipInterpolator(keys, angles)(np.clip(s, keys[0], keys[-1]))
+    assert np.abs(angle - expected).max() <= TOL
 
 
-@pytest.mark.parametrize("name", ["walk5", "closed11"])
-def test_a_single_roll_key_is_a_constant_bank(name):
-    _, angle = roll_angles(name, "rotation_minimizing", ([2.0], [0.7]))
-    assert np.abs(wrap(angle - 0.7)).max() <= TOL
+def test_a_constant_bank_is_two_equal_keys():
+    for name in ("walk5", "closed11"):
+        length = table_of(name).length
+        _, angle = roll_angles(name, "rotation_minimizing", ([0.0, length], [0.7, 0.7]))
+        assert np.abs(wrap(angle - 0.7)).max() <= TOL
 
 
 def test_roll_on_a_closed_curve_is_periodic():
@@ -863,17 +894,23 @@ def test_roll_on_a_closed_curve_is_periodic():
     length = table.length
     keys = np.array([1.0, 4.0, 8.0])
     angles = np.array([0.5, -0.8, 1.9])
-    s, angle = roll_angles("closed11", "rotation_minimizing", (keys, angles))
-    periodic = CubicSpline(np.append(keys, keys[0] + length), np.append(angles, angles[0]),
-                           bc_type="periodic")  # fmt: skip
-    expected = periodic(np.where(s < keys[0], s + length, s))
-    assert np.abs(wrap(angle - expected)).max() <= TOL
-    # and the rolled frame is continuous at the seam
+    s = np.union1d(np.linspace(0.0, length, 1201), keys)
+    s, angle = roll_angles("closed11", "rotation_minimizing", (keys, angles), s)
+    # from the last key the angle runs on to the first key's a lap later
+    lapped = np.where(s < keys[0], s + length, s)
+    order = np.argsort(lapped)
+    assert_roll_keys_rule(
+        lapped[order], wrap(angle[order]), np.append(keys, keys[0] + length),
+        np.append(angles, angles[0]), sampled=keys.size,
+    )  # fmt: skip
+    # and the rolled frame is continuous at the seam: Fritsch-Carlson slopes are at most three
+    # times the smaller neighbouring secant, so the roll turns by at most 3 max|secant| per metre
     frames = FrameTable(table, roll=(keys, angles))
     tiny = 1e-7
     ends = [frames.frames_by_distance(length - tiny), frames.frames_by_distance(tiny)]
     across = step_angles(*(np.stack(v) for v in zip(*ends, strict=True)))
-    roll_rate = np.abs(periodic(np.linspace(keys[0], keys[0] + length, 2001), 1)).max()
+    secants = np.diff(np.append(angles, angles[0])) / np.diff(np.append(keys, keys[0] + length))
+    roll_rate = 3.0 * np.abs(secants).max()
     assert across[0] <= 1.5 * (max_rate(frames_of("closed11"), table) + roll_rate) * 2 * tiny
 
 
@@ -1012,7 +1049,8 @@ def test_non_finite_distances(bad):
     "roll",
     [([2.0, 1.0], [0.1, 0.2]), ([1.0, 1.0], [0.1, 0.2]), ([1.0, 2.0], [0.1]),
      ([1.0, 2.0, 3.0], [0.1, 0.2]), ([], []), ([-0.5, 1.0], [0.1, 0.2]), ([1.0, 1e3], [0.1, 0.2]),
-     (1.0,), 3.0, ([1.0, 2.0], [0.1, 0.2], [0.3])],
+     (1.0,), 3.0, ([1.0, 2.0], [0.1, 0.2], [0.3]),
+     [0.0, 0.3], ([2.0], [0.7]), (2.0, 0.7), ([[1.0, 2.0]], [[0.1, 0.2]])],
 )  # fmt: skip
 def test_bad_roll(roll):
     with pytest.raises(ValueError, match="`roll`"):

@@ -6,6 +6,8 @@ own scalar versions), together with the constants that the kernels, references a
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from hermite._quadrature import EPS
@@ -32,7 +34,9 @@ __all__ = [
     "cross_rows",
     "double_reflection",
     "first_normal",
+    "held_pchip",
     "matrix_quaternions",
+    "periodic_pchip",
     "perpendicular",
     "rotate_about",
     "signed_angle",
@@ -157,3 +161,34 @@ def signed_angle(a: FloatArray, b: FloatArray, axis: FloatArray) -> FloatArray:
     """Angle (radians) turning ``a`` onto ``b`` about ``axis``, rows of shape (..., 3)."""
     result: FloatArray = np.arctan2(np.sum(np.cross(a, b) * axis, axis=-1), np.sum(a * b, axis=-1))
     return result
+
+
+def held_pchip(keys: FloatArray, values: FloatArray) -> Callable[[FloatArray], FloatArray]:
+    """Monotone cubic (PCHIP) through ``(keys, values)``, held at the end values outside them.
+
+    ``keys`` strictly increase, at least two. On each interval between keys the curve is
+    monotone, so it never leaves the range of that interval's two values; it is C1.
+    """
+    from scipy.interpolate import PchipInterpolator
+
+    curve = PchipInterpolator(keys, values, extrapolate=False)
+    low, high = float(keys[0]), float(keys[-1])
+    return lambda x: np.asarray(curve(np.clip(x, low, high)), dtype=np.float64)
+
+
+def periodic_pchip(
+    keys: FloatArray, values: FloatArray, period: float
+) -> Callable[[FloatArray], FloatArray]:
+    """PCHIP through ``(keys, values)`` repeated every ``period``: C1 and monotone per interval.
+
+    ``keys`` (at least one) strictly increase and span less than ``period``. The keys are laid
+    out over three periods so that every slope comes from the same two neighbouring secants
+    (Fritsch-Carlson), the first key's a lap later included; a query wraps into
+    ``[keys[0], keys[0] + period)``.
+    """
+    from scipy.interpolate import PchipInterpolator
+
+    laid = np.concatenate([keys - period, keys, keys + period, keys[:1] + 2.0 * period])
+    curve = PchipInterpolator(laid, np.concatenate([values, values, values, values[:1]]))
+    start = float(keys[0])
+    return lambda x: np.asarray(curve(start + (x - start) % period), dtype=np.float64)

@@ -37,7 +37,9 @@ in :mod:`hermite._frame_nodes`.
 Closed curves: a rotation-minimizing (or carried) frame does not in general return to itself
 after a lap; the mismatch angle about the tangent (the holonomy) is spread linearly in arc
 length, so the frame is continuous at the seam. ``roll`` adds a bank angle about ``T``, keyed by
-distance and interpolated by a cubic spline (periodic on closed curves).
+distance: between two keys a monotone cubic (PCHIP, Fritsch-Carlson slopes) never leaves the
+range of their two angles, is exact at the keys and C1; before the first key and after the last
+the end angles hold (closed curves: periodic, the last key running on to the first a lap later).
 
 Quaternions are scalar-first ``(w, x, y, z)``: the rotation that takes the body's
 ``forward_axis`` to ``T``, its ``up_axis`` to ``N`` and ``forward_axis x up_axis`` to ``B``.
@@ -104,8 +106,11 @@ class FrameTable:
     forward_axis, up_axis : array_like, shape (3,), default (1, 0, 0) and (0, 0, 1)
         The body's forward and up axes, perpendicular (Godot: forward (0, 0, -1), up (0, 1, 0)).
     roll : tuple of array_like, optional
-        ``(distances, angles)``: bank angles in radians about the tangent, keyed by distance
-        (strictly increasing, within [0, length]) and interpolated by a cubic spline.
+        ``(distances, angles)``: two 1-D arrays of equal length, at least 2 keys, bank angles
+        in radians about the tangent keyed by distance (strictly increasing, within
+        [0, length]). Monotone cubic between keys (no overshoot), end angles held outside
+        them, periodic on closed curves (see the module notes). A constant bank ``a`` is
+        ``([0, length], [a, a])``.
     tolerance : float, default 1e-10
         Bound, in radians within [1e-12, 1e-2], on the angle error of the rotation-minimizing
         frames (and of the carried parts of the other modes), reported as estimated by
@@ -249,42 +254,44 @@ class FrameTable:
 
     def _roll_spline(
         self, roll: tuple[npt.ArrayLike, npt.ArrayLike] | None
-    ) -> Callable[[FloatArray], FloatArray] | float | None:
+    ) -> Callable[[FloatArray], FloatArray] | None:
+        """The roll angle by distance: monotone cubic keys, held outside them (see roll)."""
         if roll is None:
             return None
-        from scipy.interpolate import CubicSpline
-
         try:
             keys, angles = roll
         except (TypeError, ValueError):
-            raise ValueError("`roll` must be a pair (distances, angles)") from None
-        distances = as_float_array(keys, "roll[0]").reshape(-1)  # the distances
-        values = as_float_array(angles, "roll[1]").reshape(-1)  # the angles
-        if distances.shape != values.shape or distances.size == 0:
+            kind = type(roll).__name__
             raise ValueError(
-                "`roll` needs as many angles as distances (at least one), got "
+                f"`roll` must be a pair (distances, angles) of 1-D arrays, got {kind}"
+            ) from None
+        distances = as_float_array(keys, "roll[0]")  # the distances
+        values = as_float_array(angles, "roll[1]")  # the angles
+        if distances.ndim != 1 or values.ndim != 1:
+            raise ValueError(
+                "`roll` must be a pair (distances, angles) of 1-D arrays, got shapes "
+                f"{distances.shape} and {values.shape} (a constant bank of angle a is two keys: "
+                "([0, length], [a, a]))"
+            )
+        if distances.shape != values.shape or distances.size < 2:
+            raise ValueError(
+                "`roll` needs as many angles as distances, at least 2 keys, got "
                 f"{distances.size} distances and {values.size} angles"
             )
         if np.any(np.diff(distances) <= 0.0) or distances[0] < 0.0 or distances[-1] > self._length:
             raise ValueError(f"`roll` distances must increase strictly within [0, {self._length}]")
-        if distances.size == 1:
-            return float(values[0])
-        if self._closed:  # a key a lap after the first closes the loop smoothly
-            lap = distances[0] + self._length
-            if distances[-1] >= lap:
-                if distances[-1] > lap or values[-1] != values[0]:
-                    raise ValueError(
-                        "`roll` on a closed curve: a key a lap after the first must repeat "
-                        f"its angle, got {float(values[-1])!r} at {float(distances[-1])!r} "
-                        f"after {float(values[0])!r} at {float(distances[0])!r}"
-                    )
-            else:
-                distances = np.append(distances, lap)
-                values = np.append(values, values[0])
-            spline = CubicSpline(distances, values, bc_type="periodic")
-        else:
-            spline = CubicSpline(distances, values, bc_type="natural")
-        return lambda x: np.asarray(spline(x), dtype=np.float64)
+        if not self._closed:
+            return _frame_math.held_pchip(distances, values)
+        lap = distances[0] + self._length  # a key a lap after the first closes the loop
+        if distances[-1] >= lap:
+            if distances[-1] > lap or values[-1] != values[0]:
+                raise ValueError(
+                    "`roll` on a closed curve: a key a lap after the first must repeat "
+                    f"its angle, got {float(values[-1])!r} at {float(distances[-1])!r} "
+                    f"after {float(values[0])!r} at {float(distances[0])!r}"
+                )
+            distances, values = distances[:-1], values[:-1]
+        return _frame_math.periodic_pchip(distances, values, self._length)
 
     def _build_pieces(self, tolerance: float) -> None:
         """Rotation-minimizing frames: the angle from each piece's reference frame, integrated.
@@ -459,7 +466,7 @@ class FrameTable:
         if self._closed:
             angles += self._holonomy * flat / self._length
         if self._roll is not None:
-            angles += self._roll(flat) if callable(self._roll) else self._roll
+            angles += self._roll(flat)
         frames = np.empty((flat.size, 3, 3))
         quaternions = np.empty((flat.size, 4))
         if self._mode == "rotation_minimizing":
