@@ -575,6 +575,33 @@ CASES = [
         esc("`table` must be an ArcLengthTable, got HermiteSpline") + "$",
         id="orientation-frame-table-of-spline",
     ),
+    # -- engines.py -----------------------------------------------------------------------------
+    pytest.param(
+        lambda: hermite.to_unity([[0.0, 0.0]], quat.identity()),
+        ValueError,
+        esc("`positions` must have shape (..., 3) (x, y, z), got (1, 2)") + "$",
+        id="engines-positions-shape",
+    ),
+    pytest.param(
+        lambda: hermite.to_godot([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        ValueError,
+        esc("`orientations` must have shape (..., 4) (scalar-first w, x, y, z), got (3,)") + "$",
+        id="engines-orientations-shape",
+    ),
+    pytest.param(
+        lambda: hermite.godot_basis(5.0),
+        ValueError,
+        esc("`quaternions` must have shape (..., 4) (Godot's x, y, z, w), got ()") + "$",
+        id="engines-godot-basis-scalar",
+    ),
+    pytest.param(
+        lambda: hermite.to_gltf([0.0, 0.0, 0.0], quat.identity(), up_axis=(1.0, 0.0, 1.0)),
+        ValueError,
+        esc("`forward_axis` and `up_axis` must be perpendicular, got [1.0, 0.0, 0.0] and ")
+        + esc("[0.7071067811865475, 0.0, 0.7071067811865475]")
+        + "$",
+        id="engines-axes-not-perpendicular",
+    ),
     # -- basis.py -------------------------------------------------------------------------------
     pytest.param(
         lambda: derivative_coefficients(np.zeros((3, 2)), 1),

@@ -43,7 +43,7 @@ LAYERS: list[tuple[str, list[str]]] = [
         "orientation",
         [
             "quaternion", "_frames_kernels", "_rmf_kernels", "_frames_reference", "_frame_nodes",
-            "frames", "orientation",
+            "frames", "orientation", "engines",
         ],
     ),
     ("motion and editing", ["follower", "edit"]),

@@ -12,9 +12,10 @@ checks each import, also those inside functions):
 3. :mod:`hermite.tangents`: Catmull-Rom and Kochanek-Bartels tangent generation;
    :mod:`hermite.closest`: the parameter of the nearest point of a spline.
 4. :mod:`hermite.arclength`: :class:`ArcLengthTable` and :func:`sample_by_distance`.
-5. :mod:`hermite.quaternion`, :mod:`hermite.frames` and :mod:`hermite.orientation`:
-   scalar-first quaternions, orientation frames along 3D paths (:class:`FrameTable`), and
-   orientation by distance in one call (:func:`orientation_by_distance`).
+5. :mod:`hermite.quaternion`, :mod:`hermite.frames`, :mod:`hermite.orientation` and
+   :mod:`hermite.engines`: scalar-first quaternions, orientation frames along 3D paths
+   (:class:`FrameTable`), orientation by distance in one call (:func:`orientation_by_distance`),
+   and positions and orientations in the axes of Unity, Godot, glTF and Blender (:func:`to_unity`).
 6. :mod:`hermite.follower`: :class:`Follower` and :class:`DistanceProfile`, objects moving
    along paths frame by frame; :mod:`hermite.edit`: :class:`EditablePath`, a Catmull-Rom path
    and its table that edits rebuild only locally.
@@ -35,6 +36,17 @@ from hermite.arclength import ArcLengthTable, sample_by_distance
 from hermite.basis import HERMITE_MATRIX, hermite_basis, hermite_matrix
 from hermite.closest import closest_parameter
 from hermite.edit import EditablePath
+from hermite.engines import (
+    ENGINES,
+    EngineConvention,
+    engine_convention,
+    godot_basis,
+    to_blender,
+    to_engine,
+    to_gltf,
+    to_godot,
+    to_unity,
+)
 from hermite.follower import DistanceProfile, Follower
 from hermite.frames import FrameTable
 from hermite.orientation import frame_table, orientation_by_distance, transform_by_distance
@@ -42,22 +54,31 @@ from hermite.spline import HermiteSpline
 from hermite.tangents import catmull_rom, kochanek_bartels
 
 __all__ = [
+    "ENGINES",
     "HERMITE_MATRIX",
     "ArcLengthTable",
     "DistanceProfile",
     "EditablePath",
+    "EngineConvention",
     "Follower",
     "FrameTable",
     "HermiteSpline",
     "catmull_rom",
     "closest_parameter",
+    "engine_convention",
     "frame_table",
+    "godot_basis",
     "hermite_basis",
     "hermite_matrix",
     "kochanek_bartels",
     "orientation_by_distance",
     "quaternion",
     "sample_by_distance",
+    "to_blender",
+    "to_engine",
+    "to_gltf",
+    "to_godot",
+    "to_unity",
     "transform_by_distance",
     "warm_up",
 ]
