@@ -852,6 +852,19 @@ CASES = [
         esc("`rotation` must be a scipy Rotation, got ndarray"),
         id="quaternion-from-scipy-array",
     ),
+    pytest.param(
+        lambda: quat.sign_continuous(np.ones((3, 4)), axis=0.0),
+        TypeError,
+        esc("`axis` must be an integer, got float"),
+        id="quaternion-sign-continuous-float-axis",
+    ),
+    pytest.param(
+        lambda: quat.sign_continuous(np.ones((3, 4)), axis=-1),
+        ValueError,
+        esc("`axis` must be an axis of `q` other than its last (the components), got -1 ")
+        + esc("for shape (3, 4)"),
+        id="quaternion-sign-continuous-component-axis",
+    ),
     # -- spline.py ------------------------------------------------------------------------------
     pytest.param(
         lambda: HermiteSpline(TWO, [[0.0]]),

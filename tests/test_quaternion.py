@@ -1131,3 +1131,102 @@ def test_non_numeric_input_raises_type_error():
         quat.to_matrix(["a", "b", "c", "d"])
     with pytest.raises(TypeError, match="`q`"):
         quat.normalize(np.array([1j, 0, 0, 0]))
+
+
+# -- sign_continuous -----------------------------------------------------------------------------
+
+
+def sign_jumps(q, axis=0):
+    """How many neighbours along ``axis`` have a negative dot product."""
+    q = np.moveaxis(q, axis, 0)
+    return int(np.sum(np.sum(q[1:] * q[:-1], axis=-1) < 0.0))
+
+
+def assert_same_signs_up_to_one_flip_each(result, q):
+    """Every quaternion of ``result`` is exactly ``q`` or ``-q`` (the same rotation)."""
+    same = np.all(result == q, axis=-1)
+    opposite = np.all(result == -q, axis=-1)
+    assert np.all(same | opposite)
+
+
+@pytest.mark.parametrize("mode", ["rotation_minimizing", "up_vector", "frenet"])
+def test_sign_continuous_on_the_frames_of_a_real_track(mode):
+    from hermite import ArcLengthTable, FrameTable
+    from hermite.car import demo_track
+
+    table = ArcLengthTable(demo_track())
+    d = np.linspace(0.0, table.length, 301)
+    q = FrameTable(table, mode=mode).orientation_by_distance(d)
+    before = q.copy()
+    assert sign_jumps(q) == 3  # canonical w >= 0: the components jump three times in a lap
+    result = quat.sign_continuous(q)
+    np.testing.assert_array_equal(q, before)  # input unchanged
+    assert sign_jumps(result) == 0
+    assert_same_signs_up_to_one_flip_each(result, q)
+    np.testing.assert_array_equal(result[0], q[0])  # the first keeps its sign
+    # the same rotations, by scipy's matrices
+    np.testing.assert_allclose(
+        Rotation.from_quat(result, scalar_first=True).as_matrix(),
+        Rotation.from_quat(q, scalar_first=True).as_matrix(),
+        rtol=0,
+        atol=TOL,
+    )
+    # neighbours now differ by the small rotation between frames: |p - q| = 2 sin(angle / 4)
+    steps = np.linalg.norm(np.diff(result, axis=0), axis=-1)
+    rotations = Rotation.from_quat(q, scalar_first=True)
+    angles = (rotations[1:].inv() * rotations[:-1]).magnitude()
+    np.testing.assert_allclose(steps, 2.0 * np.sin(angles / 4.0), rtol=0, atol=TOL)
+
+
+@given(st.lists(unit_quaternions(zeros=True), min_size=0, max_size=12))
+def test_sign_continuous_property(rows):
+    q = np.array(rows).reshape(-1, 4)
+    result = quat.sign_continuous(q)
+    assert result.shape == q.shape
+    assert sign_jumps(result) == 0
+    assert_same_signs_up_to_one_flip_each(result, q)
+    if q.shape[0]:
+        np.testing.assert_array_equal(result[0], q[0] + 0.0)
+
+
+@pytest.mark.parametrize("axis", [0, 1, -2, -3])
+def test_sign_continuous_along_any_leading_axis(axis):
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(5, 6, 4))
+    q[..., 0] = np.abs(q[..., 0])  # canonical-looking, with jumps
+    before = q.copy()
+    result = quat.sign_continuous(q, axis=axis)
+    np.testing.assert_array_equal(q, before)
+    assert sign_jumps(q, axis) > 0
+    assert sign_jumps(result, axis) == 0
+    # each sequence along the axis is handled on its own, as a 2-D stack would be
+    moved, expected = np.moveaxis(q, axis, 0), np.moveaxis(result, axis, 0)
+    for k in range(moved.shape[1]):
+        np.testing.assert_array_equal(quat.sign_continuous(moved[:, k]), expected[:, k])
+
+
+def test_sign_continuous_keeps_a_zero_dot_and_clears_negative_zeros():
+    q = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0], [-1.0, -0.0, 0.0, 0.0]])
+    result = quat.sign_continuous(q)
+    # a half turn between neighbours (dot 0) keeps the sign; then (0,-1,0,0).(-1,0,0,0) = 0 too
+    np.testing.assert_array_equal(result, q + 0.0)
+    assert not np.any(np.signbit(result) & (result == 0.0))
+
+
+@pytest.mark.parametrize(
+    ("q", "axis", "error", "argument"),
+    [
+        (np.ones((3, 4)), 1, ValueError, "axis"),
+        (np.ones((3, 4)), -1, ValueError, "axis"),
+        (np.ones((3, 4)), 2, ValueError, "axis"),
+        (np.ones((3, 4)), -3, ValueError, "axis"),
+        (np.ones(4), 0, ValueError, "axis"),
+        (np.ones((3, 4)), 0.0, TypeError, "axis"),
+        (np.ones((3, 4)), True, TypeError, "axis"),
+        (np.ones((3, 3)), 0, ValueError, "q"),
+        ([[np.nan, 0, 0, 1]], 0, ValueError, "q"),
+    ],
+)
+def test_sign_continuous_bad_input(q, axis, error, argument):
+    with pytest.raises(error, match=f"`{argument}`"):
+        quat.sign_continuous(q, axis=axis)

@@ -411,7 +411,8 @@ class FrameTable:
         -------
         ndarray, shape (..., 4)
             Rotations taking ``forward_axis`` to the tangent and ``up_axis`` to the normal, in
-            canonical sign (``w >= 0``).
+            canonical sign (``w >= 0``); :func:`hermite.quaternion.sign_continuous` makes a
+            sampled sequence sign-continuous for engines that interpolate the components.
         """
         _, quaternions, shape = self._query(d, out_of_range)
         return quaternions.reshape(*shape, 4)

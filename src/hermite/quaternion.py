@@ -36,6 +36,7 @@ __all__ = [
     "normalize",
     "rotate",
     "rotation_matrix_to_quaternion",
+    "sign_continuous",
     "slerp",
     "to_axis_angle",
     "to_matrix",
@@ -205,6 +206,55 @@ def canonical(q: npt.ArrayLike) -> FloatArray:
     array = _quaternions(q)
     first = np.take_along_axis(array, np.argmax(array != 0.0, axis=-1)[..., np.newaxis], -1)
     return np.where(first < 0.0, -array, array) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+def sign_continuous(q: npt.ArrayLike, axis: int = 0) -> FloatArray:
+    """The same rotations, signs flipped along ``axis``: neighbours get non-negative dot products.
+
+    Canonical quaternions (``w >= 0``, as frame tables return them) jump to the other sign
+    where the rotation passes a half turn, although the orientation moves smoothly. Engines
+    and formats that interpolate or filter the four components (keyframe tracks in Unity,
+    Godot or glTF, a low-pass filter) need neighbours on the same side: use this before
+    exporting a sampled sequence. The first quaternion along ``axis`` keeps its sign; each
+    next one is negated when its dot product with its (already adjusted) predecessor is
+    negative. A dot product of exactly 0 (a half turn between neighbours) keeps the sign.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Scalar-first quaternions ``(w, x, y, z)``, not necessarily unit.
+    axis : int, default 0
+        The axis of ``q`` along which the sequence runs (NumPy numbering, negative counts from
+        the end); not the last, which holds the components.
+
+    Returns
+    -------
+    ndarray, shape of ``q``
+        A new array: each quaternion is ``q`` or ``-q`` (exactly), so the rotations are the
+        same; ``q`` is not modified.
+
+    Examples
+    --------
+    >>> track = np.array([[0.0, 0.0, 0.0, 1.0], [0.1, 0.0, 0.0, -0.995], [0.3, 0.0, 0.0, -0.954]])
+    >>> sign_continuous(track)
+    array([[ 0.   ,  0.   ,  0.   ,  1.   ],
+           [-0.1  ,  0.   ,  0.   ,  0.995],
+           [-0.3  ,  0.   ,  0.   ,  0.954]])
+    """
+    array = _quaternions(q)
+    if isinstance(axis, bool) or not isinstance(axis, int | np.integer):
+        raise TypeError(f"`axis` must be an integer, got {type(axis).__name__}")
+    if not -array.ndim <= axis < array.ndim or axis % array.ndim == array.ndim - 1:
+        raise ValueError(
+            f"`axis` must be an axis of `q` other than its last (the components), got {axis} "
+            f"for shape {array.shape}"
+        )
+    moved = np.moveaxis(array, int(axis) % array.ndim, 0)
+    flips = np.cumsum(np.sum(moved[1:] * moved[:-1], axis=-1) < 0.0, axis=0) % 2
+    signs = np.concatenate([np.ones((1, *moved.shape[1:-1])), 1.0 - 2.0 * flips], axis=0)
+    signs = signs[: moved.shape[0]]  # an empty sequence stays empty
+    result: FloatArray = np.moveaxis(moved * signs[..., np.newaxis], 0, int(axis) % array.ndim)
+    return result + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
 def rotate(q: npt.ArrayLike, v: npt.ArrayLike) -> FloatArray:
