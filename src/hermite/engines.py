@@ -10,14 +10,15 @@ three things, and each converter here handles all three:
   coordinates;
 * the **quaternion layout**: component order, scalar-last for all but Blender.
 
-=========  ============  =======  ======================  =====================  ==============
-engine     handedness    up       world ``C @ (x, y, z)``  object forward, up     camera
-=========  ============  =======  ======================  =====================  ==============
-Unity      left          +Y       ``(x, z, y)``            +Z, +Y                 +Z, +Y
-Godot      right         +Y       ``(x, z, -y)``           -Z, +Y                 -Z, +Y
-glTF       right         +Y       ``(x, z, -y)``           +Z, +Y                 -Z, +Y
-Blender    right         +Z       ``(x, y, z)``            -Y, +Z                 -Z, +Y
-=========  ============  =======  ======================  =====================  ==============
+=========  ==========  ====  =========================  ===============  ==============
+engine     handedness  up    world ``C @ (x, y, z)``    object forward,  camera forward,
+                                                        up               up
+=========  ==========  ====  =========================  ===============  ==============
+Unity      left        +Y    ``(x, z, y)``              +Z, +Y           +Z, +Y
+Godot      right       +Y    ``(x, z, -y)``             -Z, +Y           -Z, +Y
+glTF       right       +Y    ``(x, z, -y)``             +Z, +Y           -Z, +Y
+Blender    right       +Z    ``(x, y, z)``              -Y, +Z           -Z, +Y
+=========  ==========  ====  =========================  ===============  ==============
 
 hermite's +Y (the direction a default body faces after a quarter turn left) becomes the engine's
 forward direction in Unity (+Z) and Godot (-Z); the glTF and Blender mappings are the ones
