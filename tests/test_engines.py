@@ -24,6 +24,8 @@ import functools
 
 import numpy as np
 import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import hermite
@@ -270,6 +272,33 @@ def test_gltf_matches_blenders_exporter():
     px, py, pz = positions.T
     assert np.array_equal(translation, np.stack([px, pz, -py], axis=-1))
     assert np.abs(gltf_rotation - swizzled).max() <= TOL
+
+
+unit = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@given(
+    q=st.tuples(unit, unit, unit, unit),
+    forward=st.tuples(unit, unit, unit),
+    helper=st.tuples(unit, unit, unit),
+    pair=st.sampled_from(PAIRS),
+)
+def test_any_rotation_and_body_axes(q, forward, helper, pair):
+    """Random rotations and body axes: the engine's forward and up are C R(q) f and C R(q) u."""
+    q, f, h = np.array(q), np.array(forward), np.array(helper)
+    assume(np.linalg.norm(q) > 0.1 and np.linalg.norm(f) > 0.1)
+    f = f / np.linalg.norm(f)
+    u = h - np.dot(h, f) * f
+    assume(np.linalg.norm(u) > 0.1)
+    u = u / np.linalg.norm(u)
+    q = q / np.linalg.norm(q)
+    engine, body = pair
+    turned = Rotation.from_quat(q, scalar_first=True)  # SciPy: the hermite side's reference
+    _, converted = CONVERTERS[engine]([0, 0, 0], q, forward_axis=f, up_axis=u, body=body)
+    engine_forward, engine_up, _ = AXES[engine, body]
+    rotate = ROTATE[engine]
+    assert np.abs(rotate(converted, engine_forward) - WORLD[engine](turned.apply(f))).max() <= TOL
+    assert np.abs(rotate(converted, engine_up) - WORLD[engine](turned.apply(u))).max() <= TOL
 
 
 # -- the roll sign ------------------------------------------------------------------------------
