@@ -728,6 +728,13 @@ CASES = [
         id="frames-roll-lap-key-changes-angle",
     ),
     pytest.param(
+        lambda: FrameTable(table3d(), vertical_blend=0.3),
+        ValueError,
+        esc("`vertical_blend` must lie in [0.01, pi/2] radians, with mode='up_vector', got 0.3 ")
+        + esc("with mode='rotation_minimizing'"),
+        id="frames-vertical-blend-without-up-vector",
+    ),
+    pytest.param(
         lambda: FrameTable(table3d(), out_of_range="error").orientation_by_distance([0.0, -0.5]),
         ValueError,
         esc("`d` must lie in [0, ")

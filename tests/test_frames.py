@@ -932,6 +932,133 @@ def test_roll_key_at_the_end_of_a_loop():
     assert abs(wrap(np.interp(2.0, s, angle) + 0.3)) <= 1e-3
 
 
+# -- up-vector frames with vertical_blend ------------------------------------------------------
+
+
+def tilted_loop(tilt_degrees, start=-0.5 * np.pi, closed=False, radius=10.0):
+    """A vertical loop in a plane tilted by ``tilt_degrees``: the tangent passes that near vertical.
+
+    ``start`` is the angle of the first point (-pi/2: the bottom, tangent horizontal; 0: the
+    tangent at its closest to vertical). 40 chords a lap; open loops repeat the first point.
+    """
+    tilt = np.radians(tilt_degrees)
+    across, climb = np.array([1.0, 0.0, 0.0]), np.array([0.0, np.sin(tilt), np.cos(tilt)])
+    a = start + np.linspace(0.0, 2.0 * np.pi, 41)[: 40 if closed else 41]
+    points = radius * (np.cos(a)[:, np.newaxis] * across + np.sin(a)[:, np.newaxis] * climb)
+    return ArcLengthTable(catmull_rom(points, closed=closed))
+
+
+def consecutive_turns(tangent):
+    """Angle between consecutive unit tangents."""
+    chords = np.linalg.norm(np.diff(tangent, axis=0), axis=-1)
+    return 2.0 * np.arcsin(np.minimum(0.5 * chords, 1.0))
+
+
+# The stated bound: between samples the frame turns at most (1 + LEVEL_FACTOR / width) times the
+# tangent. From the blend's rule (module notes of hermite._frame_nodes), the twist per unit of
+# tangent turn is w |da/dsigma| + (1 - w) |m|: w <= 1.125 x and |da/dsigma| <= cot(theta) give
+# at most 1.125 / width; one passage near vertical needs a net twist |D| <= pi over a run whose
+# (1 - w)-weighted tangent turn is at least width, so |m| <= pi / width. The frame turn is
+# sqrt(1 + twist**2) <= 1 + twist per unit of tangent turn: LEVEL_FACTOR = 1.125 + pi, rounded
+# up (4.3). Measured on these loops: at most 1 + 3.07 / width.
+LEVEL_FACTOR = 4.3
+
+
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("width", [0.1, 0.3, 0.6, 1.5])
+@pytest.mark.parametrize("tilt", [0.0, 0.5, 1.6, 5.0, 20.0])
+def test_vertical_blend_turns_at_most_a_stated_factor_of_the_path(tilt, width, closed):
+    table = tilted_loop(tilt, start=0.0 if closed else -0.5 * np.pi, closed=closed)
+    s = np.linspace(0.0, table.length, 1201)
+    tangent, normal, binormal = FrameTable(
+        table, mode="up_vector", vertical_blend=width
+    ).frames_by_distance(s)
+    assert_orthonormal_frames(tangent, normal, binormal)
+    path = consecutive_turns(tangent)
+    assert np.all(step_angles(tangent, normal, binormal) <= (1.0 + LEVEL_FACTOR / width) * path)
+
+
+def test_up_vector_frames_without_the_blend_spin_near_vertical():
+    # the regression: at 1.6 degrees from vertical plain up-vector frames turned 30 times as
+    # fast as the tangent (37 degrees in one of 301 frames); rotation-minimizing frames turn no
+    # faster than it but tilt the horizon (by the plane's 1.6 degrees, and more on 3D paths)
+    table = tilted_loop(1.6)
+    s = np.linspace(0.0, table.length, 301)
+    plain = FrameTable(table, mode="up_vector").frames_by_distance(s)
+    ratio = step_angles(*plain) / consecutive_turns(plain[0])
+    assert ratio.max() > 30.0
+    assert ratio.max() > 1.0 + LEVEL_FACTOR / 0.3
+    blended = FrameTable(table, mode="up_vector", vertical_blend=0.3).frames_by_distance(s)
+    assert np.all(step_angles(*blended) <= (1.0 + LEVEL_FACTOR / 0.3) * consecutive_turns(plain[0]))
+
+
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("width", [0.1, 0.6])
+def test_vertical_blend_is_level_away_from_vertical(width, closed):
+    # where the tangent is at least 1.01 width from vertical (nodes lie at most 0.005 width of
+    # tangent turn apart, so both nodes around a sample are level) the frame is the level one
+    table = tilted_loop(1.6, start=0.0 if closed else -0.5 * np.pi, closed=closed)
+    s = np.linspace(0.0, table.length, 2001)
+    tangent, normal, binormal = FrameTable(
+        table, mode="up_vector", vertical_blend=width
+    ).frames_by_distance(s)
+    from_vertical = np.arcsin(np.minimum(np.linalg.norm(np.cross(tangent, UP), axis=-1), 1.0))
+    far = from_vertical >= 1.01 * width
+    assert far.sum() > 100
+    assert np.abs(binormal[far] @ UP).max() <= TOL  # a level horizon
+    level = unit(UP - dot(UP, tangent)[:, np.newaxis] * tangent)
+    np.testing.assert_allclose(normal[far], level[far], rtol=0, atol=TOL)
+    # nearer vertical it is not (the blend tilts the horizon instead of spinning it)
+    assert np.abs(binormal[from_vertical < 0.5 * width] @ UP).max() > 1e-3
+
+
+def test_vertical_blend_is_continuous_at_a_seam_near_vertical():
+    table = tilted_loop(1.6, start=0.0, closed=True)
+    frames = FrameTable(table, mode="up_vector", vertical_blend=0.3)
+    _, normal, _ = frames.frames_by_distance(np.array([0.0, table.length]))
+    np.testing.assert_allclose(normal[0], normal[1], rtol=0, atol=TOL)
+
+
+@pytest.mark.parametrize(
+    "build",
+    [lambda: FrameTable(tilted_loop(0.0, start=0.0, closed=True), mode="up_vector",
+                        vertical_blend=1.5),
+     lambda: FrameTable(table_of("straight3"), mode="frenet")],
+)  # fmt: skip
+def test_a_query_an_ulp_past_a_node_is_the_node_frame(build):
+    # there the position rounds to the node's but the tangent may differ by an ulp: a lone
+    # second reflection (the first skipped for the zero chord) mirrored the normal, by 86
+    # degrees on the loop, where steps are carried (the rule does not hold at their ends)
+    frames = build()
+    nodes = frames.node_distances[:-1]
+    at, past = (frames.frames_by_distance(d)[1] for d in (nodes, np.nextafter(nodes, np.inf)))
+    assert np.abs(at - past).max() <= TOL
+
+
+def test_vertical_blend_through_frame_table_and_pickle():
+    table = tilted_loop(1.6)
+    d = queries(table)
+    frames = FrameTable(table, mode="up_vector", vertical_blend=0.3)
+    np.testing.assert_array_equal(
+        frame_table(table, mode="up_vector", vertical_blend=0.3).orientation_by_distance(d),
+        frames.orientation_by_distance(d),
+    )
+    np.testing.assert_array_equal(
+        pickle.loads(pickle.dumps(frames)).orientation_by_distance(d),
+        frames.orientation_by_distance(d),
+    )
+
+
+@pytest.mark.parametrize(
+    ("mode", "width"),
+    [("up_vector", 0.0), ("up_vector", 0.005), ("up_vector", 1.6), ("up_vector", np.nan),
+     ("rotation_minimizing", 0.3), ("frenet", 0.3), ("up_vector", "wide")],
+)  # fmt: skip
+def test_bad_vertical_blend(mode, width):
+    with pytest.raises((ValueError, TypeError), match="`vertical_blend`"):
+        FrameTable(table_of("helix"), mode=mode, vertical_blend=width)
+
+
 # -- ArcLengthTable conveniences -----------------------------------------------------------------
 
 

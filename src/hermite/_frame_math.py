@@ -38,6 +38,7 @@ __all__ = [
     "matrix_quaternions",
     "periodic_pchip",
     "perpendicular",
+    "rmf_rounding",
     "rotate_about",
     "signed_angle",
 ]
@@ -69,6 +70,11 @@ def perpendicular(vector: FloatArray, tangent: FloatArray) -> FloatArray:
     norm = np.sqrt(np.sum(rest * rest, axis=-1, keepdims=True))
     result: FloatArray = rest / np.where(norm > 0.0, norm, 1.0)
     return result
+
+
+def rmf_rounding(pieces: int) -> float:
+    """Allowance for the rounding of the rotation-minimizing angle over ``pieces`` pieces."""
+    return 16.0 * EPS * (1.0 + float(np.sqrt(pieces)))
 
 
 def cross_rows(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -128,7 +134,8 @@ def double_reflection(
 
     Wang, Juttler, Zheng and Liu (2008): reflect in the plane bisecting ``x0 x1``, then in the
     plane that takes the reflected tangent onto ``t1``. All arguments have shape ``(..., 3)``;
-    a zero-length step or an exact tangent match skips the corresponding reflection.
+    a zero-length step skips both reflections (the tangents then differ by rounding only, and
+    the second alone would mirror the normal), an exact tangent match the second.
     """
     v1 = x1 - x0
     c1 = np.sum(v1 * v1, axis=-1, keepdims=True)
@@ -139,7 +146,7 @@ def double_reflection(
     v2 = t1 - t_left
     c2 = np.sum(v2 * v2, axis=-1, keepdims=True)
     safe2 = np.where(c2 > 0.0, c2, 1.0)
-    factor2 = np.where(c2 > 0.0, 2.0 / safe2, 0.0)
+    factor2 = np.where((c2 > 0.0) & (c1 > 0.0), 2.0 / safe2, 0.0)
     result: FloatArray = r_left - factor2 * np.sum(v2 * r_left, axis=-1, keepdims=True) * v2
     return result
 

@@ -15,6 +15,22 @@ rounding (measured on the pilot: a third normal carried through its nodes moved 
 dominates (an ulp of a coordinate tilts a short chord) or at a cusp, where the tangent reverses
 and refinement stops at 64 times the pilot's steps. ``max_turn`` can also cap the tangent's
 turn per step. The two modes share their nodes.
+
+Up-vector frames with ``vertical_blend`` (an angle ``width``): the level normal (``up`` made
+perpendicular to ``T``) holds at nodes whose tangent is at least ``width`` from vertical (from
+``up`` or ``-up``). Over each run of nodes nearer vertical, ``C`` is the normal carried
+rotation-minimally from the level one before the run, and ``a`` the angle about ``T`` from ``C``
+to the level normal (unwrapped along the run from 0; where the run ends, the next node is level
+again, or on a closed curve whose seam lies in the run the first node's normal is the target).
+The normal is ``C`` turned by ``psi``, grown from 0 at ``dpsi = w da + (1 - w) m dsigma``: ``w =
+3 x**2 - 2 x**3``, ``x`` the tangent's angle from vertical over ``width`` (capped at 1),
+``dsigma`` the tangent's turn, and ``m`` the run's mean of ``da/dsigma`` weighted by ``1 - w``,
+so that ``psi`` ends on ``a`` (level again). Far from vertical the frame follows the level
+normal's own twist; near vertical, where that twist grows like ``cot`` of the angle per unit of
+tangent turn, it is replaced by its mean over the run (rotation minimizing plus a twist in
+proportion to the tangent's turn); the rate is continuous where runs begin and end. Nodes are
+at most ``0.005 width`` rad of tangent turn apart, and queries interpolate the twist between
+them.
 """
 
 from __future__ import annotations
@@ -47,7 +63,6 @@ _EPS = EPS
 # (even: the coarse transport takes every other pilot node).
 _PILOT_TURN = 0.02
 _PILOT_STEPS = 4
-_EPS = float(np.finfo(np.float64).eps)
 # no interval gets more than this many times its pilot steps (cusps, where the tangent reverses
 # and no step is small enough, would otherwise ask for millions); max_error then says so
 _MAX_REFINE = 64
@@ -57,6 +72,8 @@ _MAX_REFINE = 64
 # one angle budget) it bounds memory, and max_error reports the larger error honestly.
 _DENSEST_TURN = 0.0015
 _DENSEST_STEPS = 48
+# with ``vertical_blend``: nodes at most this times its width of tangent turn apart
+_BLEND_TURN = 0.005
 
 
 class Nodes(NamedTuple):
@@ -79,12 +96,18 @@ def build_nodes(
     curvature_threshold: float | None,
     tolerance: float,
     max_turn: float | None,
+    vertical_blend: float | None = None,
 ) -> Nodes:
     """Nodes and normals of ``mode`` frames (``"frenet"`` or ``"up_vector"``) along ``table``.
 
-    ``curvature_threshold`` ``None`` means 5% of the curve's mean curvature (Frenet only).
+    ``curvature_threshold`` ``None`` means 5% of the curve's mean curvature (Frenet only);
+    ``vertical_blend`` (up-vector only) the width of the blend near vertical (module notes).
     """
     builder = _NodeBuilder(table, mode, up, curvature_threshold)
+    builder._vertical_blend = vertical_blend
+    if vertical_blend is not None:
+        densest = _BLEND_TURN * vertical_blend
+        max_turn = densest if max_turn is None else min(max_turn, densest)
     builder._build_nodes(tolerance, max_turn)
     assert builder._curvature_threshold is not None
     return Nodes(
@@ -106,6 +129,7 @@ class _NodeBuilder:
         self._curvature_threshold = curvature_threshold
         self._length = table.length
         self._closed = table.spline.closed
+        self._vertical_blend: float | None = None
 
     def _candidates(
         self, d: FloatArray, tangents: FloatArray
@@ -120,9 +144,10 @@ class _NodeBuilder:
             return normals, valid
         if self._mode == "up_vector":
             across = np.linalg.norm(np.cross(tangents, self._up), axis=-1)
-            return perpendicular(np.broadcast_to(self._up, tangents.shape), tangents), (
-                across > _PARALLEL
-            )
+            level = across > _PARALLEL
+            if self._vertical_blend is not None:
+                level = across >= math.sin(self._vertical_blend)
+            return perpendicular(np.broadcast_to(self._up, tangents.shape), tangents), level
         return np.zeros_like(tangents), np.zeros(d.shape, dtype=bool)
 
     def _principal_normals_at_rest(
@@ -160,7 +185,7 @@ class _NodeBuilder:
     def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
         table = self._table
         starts = table.distance_at(np.arange(table.spline.n_segments + 0.0))
-        edges = np.unique(np.concatenate([_interval_edges(table), starts, [self._length]]))
+        edges = np.unique(np.concatenate([table.interval_distances, starts, [self._length]]))
         lengths = np.diff(edges)
         # the tangent's turn over each interval, from 8 probes, sets its number of pilot steps
         probes = 8
@@ -188,17 +213,25 @@ class _NodeBuilder:
         positions = table.sample_by_distance(distances)
         tangents = table.sample_by_distance(distances, nu=1)
         candidates, valid = self._candidates(distances, tangents)
-        if not valid[0]:  # the start: world up made perpendicular to the tangent
+        blend = self._vertical_blend is not None and bool(np.any(valid))
+        if not blend and not valid[0]:  # the start: world up made perpendicular to the tangent
             start = perpendicular(self._up, tangents[0])
             if np.linalg.norm(np.cross(tangents[0], self._up)) <= _PARALLEL:
                 start = any_perpendicular(tangents[0])
             candidates[0] = start
-        valid[0] = True
+        valid[0] |= not blend
         normals = np.empty_like(positions)
-        _frames_kernels.propagate_normals(
-            positions, tangents, candidates, valid, self._mode == "frenet", normals
-        )
-        if self._mode != "rotation_minimizing":
+        if self._vertical_blend is not None and blend:
+            _level_normals(positions, tangents, candidates, valid, self._closed, self._up,
+                           self._vertical_blend, normals)  # fmt: skip
+        else:
+            _frames_kernels.propagate_normals(
+                positions, tangents, candidates, valid, self._mode == "frenet", normals
+            )
+        if self._vertical_blend is not None and not blend:  # nowhere level: from the start
+            _blend_level_runs(positions, tangents, normals, candidates, valid, self._closed,
+                              self._up, self._vertical_blend)  # fmt: skip
+        elif self._mode != "rotation_minimizing" and self._vertical_blend is None:
             _blend_carried_runs(distances, positions, tangents, normals, valid, self._closed)
         # the turn about the tangent from a node's carried normal to the next node's normal,
         # interpolated across each step by queries: zero for rotation-minimizing frames, whose
@@ -327,6 +360,97 @@ def _blend_carried_runs(
         )
 
 
+def _runs(valid: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """First and last index of each run of ``False`` in ``valid``."""
+    carried = np.flatnonzero(~valid)
+    breaks = np.flatnonzero(np.diff(carried) > 1)
+    starts = carried[np.concatenate([[0], breaks + 1])] if carried.size else carried
+    ends = carried[np.concatenate([breaks, [carried.size - 1]])] if carried.size else carried
+    return [(int(a), int(b)) for a, b in zip(starts, ends, strict=True)]
+
+
+def _level_normals(
+    positions: FloatArray,
+    tangents: FloatArray,
+    level: FloatArray,
+    valid: npt.NDArray[np.bool_],
+    closed: bool,
+    up: FloatArray,
+    width: float,
+    out: FloatArray,
+) -> None:
+    """Blended up-vector normals, from the first level node (``valid``; there is one) on.
+
+    Nodes before it are reached backwards from it on an open curve, and round the seam on a
+    closed one (whose last node is the first node's point), so no run starts unlevelled.
+    """
+    k = int(np.flatnonzero(valid)[0])
+    n = valid.size
+    paths = [np.arange(k, n), np.arange(k, -1, -1)] if not closed else [
+        np.concatenate([np.arange(k, n), np.arange(1, k + 1)])
+    ]  # fmt: skip
+    for order in paths:
+        if order.size < 2:
+            continue
+        normals = np.empty((order.size, 3))
+        _frames_kernels.propagate_normals(
+            positions[order], tangents[order], level[order], valid[order], False, normals
+        )
+        _blend_level_runs(
+            positions[order], tangents[order], normals, level[order], valid[order], False, up,
+            width,
+        )  # fmt: skip
+        out[order] = normals
+    if closed:
+        out[0] = out[n - 1]
+
+
+def _blend_level_runs(
+    positions: FloatArray,
+    tangents: FloatArray,
+    normals: FloatArray,
+    level: FloatArray,
+    valid: npt.NDArray[np.bool_],
+    closed: bool,
+    up: FloatArray,
+    width: float,
+) -> None:
+    """Near vertical, turn the carried normals by ``psi`` (the module notes), run by run."""
+    for first, last in _runs(valid):
+        rows = np.arange(first, last + 1)
+        targets, carried = level[rows], normals[rows]
+        if last + 1 < normals.shape[0]:  # the next node is level again
+            arriving = perpendicular(
+                double_reflection(
+                    positions[last], tangents[last], normals[last], positions[last + 1],
+                    tangents[last + 1],
+                ),
+                tangents[last + 1],
+            )  # fmt: skip
+            rows = np.append(rows, last + 1)
+            carried = np.vstack([carried, arriving])
+            targets = np.vstack([targets, normals[last + 1]])
+        elif closed:  # the last node is the first node's point: end on its normal
+            targets = targets.copy()
+            targets[-1] = normals[0]
+        ahead = tangents[rows]
+        angles = np.unwrap(np.concatenate([[0.0], signed_angle(carried, targets, ahead)]))
+        across = np.linalg.norm(np.cross(ahead, up), axis=-1)
+        x = np.minimum(np.arcsin(np.minimum(across, 1.0)) / width, 1.0)
+        weight = np.concatenate([[1.0], x * x * (3.0 - 2.0 * x)])  # the node before is level
+        step_weight = 0.5 * (weight[1:] + weight[:-1])
+        before = tangents[np.append(first - 1, rows)]  # the tangent's turn over each step
+        lengths = 2.0 * np.arcsin(
+            np.minimum(0.5 * np.linalg.norm(np.diff(before, axis=0), axis=-1), 1.0)
+        )
+        turns = np.diff(angles)
+        rest = np.sum((1.0 - step_weight) * lengths)
+        mean = float(np.sum((1.0 - step_weight) * turns)) / rest if rest > 0.0 else 0.0
+        psi = np.cumsum(step_weight * turns + (1.0 - step_weight) * mean * lengths)
+        turned = rotate_about(carried, ahead, psi)
+        normals[first : last + 1] = turned[: last + 1 - first]
+
+
 def _carry(positions: FloatArray, tangents: FloatArray, start: FloatArray) -> FloatArray:
     """Rotation-minimizing normals carried from ``start`` through the nodes given."""
     points, directions = np.ascontiguousarray(positions), np.ascontiguousarray(tangents)
@@ -390,8 +514,3 @@ def _spaced(edges: FloatArray, steps: npt.NDArray[np.intp]) -> FloatArray:
         np.repeat(edges[:-1], steps) + np.repeat(np.diff(edges) / steps, steps) * offsets
     )
     return result
-
-
-def _interval_edges(table: ArcLengthTable) -> FloatArray:
-    """Distances at the boundaries of the table's intervals."""
-    return table.interval_distances

@@ -98,7 +98,7 @@ def propagate_normals(
                 normal[j] = out[k - 1, j] - factor * vr * v
                 left_tangent = tangents[k - 1, j] - factor * vt * v
                 c2 += (tangents[k, j] - left_tangent) ** 2
-            factor2 = 2.0 / c2 if c2 > 0.0 else 0.0
+            factor2 = 2.0 / c2 if c2 > 0.0 and c1 > 0.0 else 0.0
             projection = 0.0
             for j in range(3):
                 v = positions[k, j] - positions[k - 1, j]
@@ -255,7 +255,7 @@ def query_frames(nodes: FloatArray, steps: FloatArray, mode: int, up: FloatArray
             carried[j] = reflected
             c2 += gap * gap
             projection += gap * reflected
-        factor2 = 2.0 / c2 if c2 > 0.0 else 0.0
+        factor2 = 2.0 / c2 if c2 > 0.0 and c1 > 0.0 else 0.0
         for j in range(3):
             v = positions[q, j] - node_position[j]
             gap = tangents[q, j] - (node_tangent[j] - factor * vt * v)

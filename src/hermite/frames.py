@@ -23,7 +23,8 @@ a normal ``N`` (the body's up) and ``B = T x N``. Modes:
 ``"up_vector"``
     Keep world ``up`` as close as possible: ``N`` is ``up`` made perpendicular to ``T`` (so the
     body's up stays in the plane of ``up`` and ``T``). Where ``T`` is within ``1e-9`` of
-    parallel to ``up``, the frame is carried rotation-minimally from the nearest node.
+    parallel to ``up``, the frame is carried rotation-minimally from the nearest node; with
+    ``vertical_blend``, blended smoothly into that nearer vertical (:mod:`hermite._frame_nodes`).
 
 Accuracy: ``tolerance`` (default 1e-10 rad) bounds the angle about the tangent between the
 frame's normal and the exact rotation-minimizing one (the solution of
@@ -130,6 +131,9 @@ class FrameTable:
     out_of_range : {"clamp", "error"}, default "clamp"
         What distances outside ``[0, length]`` do on an open curve (closed curves wrap); the
         queries can override it.
+    vertical_blend : float, optional
+        For ``"up_vector"``, radians in [0.01, pi/2]: nearer vertical than this the frame blends
+        from level into rotation-minimizing transport (the horizon tilts instead of spinning).
 
     Examples
     --------
@@ -143,6 +147,7 @@ class FrameTable:
     """
 
     __slots__ = (
+        "_blend",
         "_body",
         "_bounds",
         "_clamp",
@@ -180,6 +185,7 @@ class FrameTable:
         max_turn: float | None = None,
         curvature_threshold: float | None = None,
         out_of_range: OutOfRange = "clamp",
+        vertical_blend: float | None = None,
     ) -> None:
         if not isinstance(table, ArcLengthTable):
             raise TypeError(f"`table` must be an ArcLengthTable, got {type(table).__name__}")
@@ -187,6 +193,7 @@ class FrameTable:
             "mode": mode, "up": up, "forward_axis": forward_axis, "up_axis": up_axis,
             "roll": roll, "tolerance": tolerance, "max_turn": max_turn,
             "curvature_threshold": curvature_threshold, "out_of_range": out_of_range,
+            "vertical_blend": vertical_blend,
         }  # fmt: skip
         if table.spline.dim != 3:
             raise ValueError(
@@ -221,6 +228,13 @@ class FrameTable:
             else as_real(curvature_threshold, "curvature_threshold")
         )
         self._roll = self._roll_spline(roll)
+        blend = None if vertical_blend is None else as_real(vertical_blend, "vertical_blend")
+        if blend is not None and not (self._mode == "up_vector" and 0.01 <= blend <= math.pi / 2):
+            raise ValueError(
+                "`vertical_blend` must lie in [0.01, pi/2] radians, with mode='up_vector', "
+                f"got {blend!r} with mode={self._mode!r}"
+            )
+        self._blend = blend
         empty = read_only(np.empty((0, 3)))
         self._bounds, self._helpers = read_only(np.empty((0, 2))), empty
         self._series, self._offsets = read_only(np.empty(0)), read_only(np.zeros(1, np.int64))
@@ -233,8 +247,9 @@ class FrameTable:
 
     def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
         nodes = build_nodes(
-            self._table, self._mode, self._up, self._curvature_threshold, tolerance, max_turn
-        )
+            self._table, self._mode, self._up, self._curvature_threshold, tolerance, max_turn,
+            self._blend,
+        )  # fmt: skip
         table = np.empty((nodes.distances.size, _frame_math.NODE_WIDTH))
         table[:, _frame_math.NODE_DISTANCE] = nodes.distances
         for column, values in (
@@ -310,7 +325,7 @@ class FrameTable:
         self._series, self._offsets = read_only(series), read_only(offsets)
         pieces = int(stats[1])
         estimates = float(stats[0] + stats[7] + math.sqrt(stats[8]) + stats[9])
-        self._max_error = min(estimates + _rmf_rounding(pieces), math.pi)
+        self._max_error = min(estimates + _frame_math.rmf_rounding(pieces), math.pi)
         self._holonomy = 0.0
         if self._closed:
             self._holonomy = float(signed_angle(stats[4:7], start, first_tangent))
@@ -327,9 +342,8 @@ class FrameTable:
         )
 
     def _size_text(self) -> str:
-        if self._mode == "rotation_minimizing":
-            return f"pieces={self._bounds.shape[0]}"
-        return f"nodes={self._nodes.shape[0]}"
+        rmf = self._mode == "rotation_minimizing"
+        return f"pieces={self._bounds.shape[0]}" if rmf else f"nodes={self._nodes.shape[0]}"
 
     # -- queries -------------------------------------------------------------------------------
 
@@ -503,8 +517,3 @@ class FrameTable:
                 f"`d` must lie in [0, {self._length!r}] on this open curve with "
                 f"out_of_range='error', got {float(flat[outside[0]])!r} at index {int(outside[0])}"
             )
-
-
-def _rmf_rounding(pieces: int) -> float:
-    """Allowance for the rounding of the rotation-minimizing angle over ``pieces`` pieces."""
-    return 16.0 * _frame_math.EPS * (1.0 + math.sqrt(pieces))
