@@ -1242,6 +1242,12 @@ CASES = [
         esc("`times` must increase strictly"),
         id="follower-profile-times-order",
     ),
+    pytest.param(
+        lambda: Follower(table3d()).heading,
+        ValueError,
+        esc("`heading` is an angle in the plane: a 2D path's, not 3D"),
+        id="follower-heading-not-2d",
+    ),
     # -- edit.py -------------------------------------------------------------------------------
     pytest.param(
         lambda: EditablePath([[0.0, 0.0], [1.0, 0.0]]).move(True, [0.0, 0.0]),

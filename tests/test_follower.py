@@ -433,3 +433,268 @@ def test_profile_pickles_without_a_warning():
     assert repr(copy) == repr(profile)
     t = np.linspace(-1.0, 5.0, 61)
     np.testing.assert_array_equal(copy(t, nu=2), profile(t, nu=2))
+
+
+# -- issue 17: state, laps, heading, finishing to rounding, one rule for distances outside --------
+
+ANGLES = np.linspace(0.0, 2.0 * np.pi, 9, endpoint=False)
+OVAL = np.column_stack([40.0 * np.cos(ANGLES), 25.0 * np.sin(ANGLES) + 3.0 * np.sin(3 * ANGLES)])
+
+
+@pytest.fixture(scope="module")
+def track():
+    return ArcLengthTable(catmull_rom(OVAL, closed=True), tolerance=1e-12)
+
+
+def lap_times(follower, frames, dt=1.0 / 60.0):
+    """The follower's last_lap_time at every frame where its lap count went up."""
+    times, laps = [], follower.laps
+    for _ in range(frames):
+        follower.step(dt)
+        if follower.laps != laps:
+            assert follower.laps == laps + 1
+            laps = follower.laps
+            times.append(follower.last_lap_time)
+    return np.array(times)
+
+
+@pytest.mark.parametrize("speed", [23.0, 37.3, 61.7])
+def test_lap_times_at_constant_speed_are_length_over_speed(track, speed):
+    length = track.length
+    follower = Follower(track, speed=speed, distance=5.0)
+    times = lap_times(follower, 60 * 90)
+    assert times.size >= 9
+    # the first crossing is (length - 5) / speed in, the rest one length / speed apart
+    assert times[0] == pytest.approx((length - 5.0) / speed, rel=1e-12)
+    np.testing.assert_allclose(np.diff(times), length / speed, rtol=1e-12, atol=0)
+    # inside the frame, not at its end: the crossings are not multiples of 1/60
+    frames = times * 60.0
+    assert np.max(np.abs(frames - np.round(frames))) > 0.05
+    assert follower.travelled == pytest.approx(5.0 + speed * follower.time, rel=1e-12)
+
+
+def test_lap_times_of_an_accelerating_follower_are_the_kinematics(track):
+    """From rest at 4 per second squared up to 30: s(t) = 2 t^2 for t <= 7.5, then 30 t - 112.5."""
+    length = track.length
+    follower = Follower(track, speed=30.0, max_acceleration=4.0)
+    times = lap_times(follower, 60 * 60)
+
+    def crossing(s):  # the time at which s(t) = s, from the closed form
+        return math.sqrt(s / 2.0) if s <= 112.5 else 7.5 + (s - 112.5) / 30.0
+
+    exact = np.array([crossing(k * length) for k in range(1, times.size + 1)])
+    assert length > 112.5  # the first lap is crossed after the ramp; a short loop below
+    np.testing.assert_allclose(times, exact, rtol=1e-12, atol=0)
+    short = ArcLengthTable(catmull_rom(OVAL / 10.0, closed=True), tolerance=1e-12)
+    on_the_ramp = Follower(short, speed=30.0, max_acceleration=4.0)
+    times = lap_times(on_the_ramp, 60 * 5)
+    ramp_laps = [k for k in range(1, times.size + 1) if k * short.length <= 112.5]
+    assert len(ramp_laps) >= 2  # laps completed while still accelerating
+    for k in ramp_laps:
+        assert times[k - 1] == pytest.approx(crossing(k * short.length), rel=1e-12)
+
+
+def test_a_lap_line_crossed_backwards(track):
+    length = track.length
+    backwards = Follower(track, speed=-10.0, distance=2.0)
+    backwards.step(0.5)  # 5 back from 2: over the line at 0.2 s
+    assert backwards.laps == -1
+    assert backwards.last_lap_time == pytest.approx(0.2, rel=1e-12)
+    assert backwards.distance == pytest.approx(length - 3.0, rel=1e-12)
+    assert backwards.travelled == pytest.approx(-3.0, abs=1e-12)
+
+
+def test_a_lap_line_turn_closed_form():
+    """s(t) = 5 + 10 t - 20 t^2 on a loop of 6: out over the line at 6 and back, in one step."""
+    loop = ArcLengthTable(catmull_rom([[0.0, 0.0], [3.0, 0.0]], closed=True))
+    follower = Follower(loop, speed=10.0, max_acceleration=40.0, distance=5.0)
+    follower.velocity = 10.0
+    follower.speed = -10.0  # s(t) = 5 + 10 t - 20 t^2 until the velocity reaches -10 at 0.5 s
+    follower.step(0.5)
+    # s = 6 at 10 t - 20 t^2 = 1: t = (10 -+ sqrt(100 - 80)) / 40; out at the first, back at the
+    # second; at 0.5 s it is at 5 again, one lap line crossed each way
+    out, back = (10 - math.sqrt(20)) / 40, (10 + math.sqrt(20)) / 40
+    assert follower.laps == 0
+    assert follower.last_lap_time == pytest.approx(back, rel=1e-12)
+    assert follower.distance == pytest.approx(5.0, abs=1e-12)
+    follower = Follower(loop, speed=10.0, max_acceleration=40.0, distance=5.0)
+    follower.velocity, follower.speed = 10.0, -10.0
+    follower.step(0.2)  # out over the line, not yet back
+    assert follower.laps == 1
+    assert follower.last_lap_time == pytest.approx(out, rel=1e-12)
+
+
+def test_many_laps_in_one_step_count_exactly():
+    loop = ArcLengthTable(catmull_rom([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], closed=True))
+    length = loop.length
+    follower = Follower(loop, speed=1000.0)
+    follower.step(1.0)
+    assert follower.laps == math.floor(1000.0 / length)
+    assert follower.travelled == pytest.approx(1000.0, rel=1e-13)
+    # the last crossing: laps * length covered at 1000 per second
+    assert follower.last_lap_time == pytest.approx(follower.laps * length / 1000.0, rel=1e-12)
+    huge = Follower(loop, distance=1e20)
+    from fractions import Fraction
+
+    assert huge.laps == int(Fraction(1e20) // Fraction(length))
+    assert huge.travelled == pytest.approx(1e20, rel=1e-15)
+
+
+def test_landing_on_the_line_counts_the_lap_then():
+    loop = ArcLengthTable(catmull_rom([[0.0, 0.0], [2.0, 0.0]], closed=True))  # length 4
+    length = loop.length
+    follower = Follower(loop, speed=length / 2.0)
+    follower.step(2.0)
+    assert (follower.laps, follower.distance, follower.last_lap_time) == (1, 0.0, 2.0)
+    follower.step(0.5)
+    assert (follower.laps, follower.last_lap_time) == (1, 2.0)  # not counted twice
+    assert Follower(loop, distance=length).distance == 0.0  # [0, length) in loop mode
+    assert Follower(loop, distance=length).laps == 1
+
+
+def test_setting_the_state_rejoins_and_is_checked(track):
+    length = track.length
+    car = Follower(track, speed=20.0, max_acceleration=5.0)
+    for _ in range(600):
+        car.step(1.0 / 60.0)
+    laps = car.laps
+    car.distance, car.velocity = 30.0, 0.0  # a crash: back on the track at 30, at rest
+    assert (car.distance, car.velocity, car.laps) == (30.0, 0.0, laps)  # no lap crossed
+    assert car.travelled == laps * length + 30.0
+    car.step(1.0)  # from rest under 5 per s^2: 2.5 further, velocity 5
+    assert car.distance == pytest.approx(32.5, abs=1e-12)
+    assert car.velocity == pytest.approx(5.0, abs=1e-12)
+    car.velocity = 25.0  # faster than the target: it slows down to 20 under the limit
+    car.step(1.0)
+    assert car.velocity == 20.0
+    assert car.distance == pytest.approx(32.5 + 25.0 - 2.5, abs=1e-12)
+    # without max_acceleration every step moves at speed, whatever velocity was set
+    steady = Follower(track, speed=3.0)
+    steady.velocity = 100.0
+    steady.step(1.0)
+    assert (steady.distance, steady.velocity) == (3.0, 3.0)
+    # set past the line by the mode's rule: wraps, and counts
+    car.distance = -1.0
+    assert car.distance == pytest.approx(length - 1.0)
+    assert car.laps == laps - 1
+    car.distance = 2 * length + 1.0
+    assert car.distance == pytest.approx(1.0)
+    assert car.laps == laps + 1
+    # a finished follower set back goes again; a profile follower is moved by its time
+    once = Follower(track, speed=length, mode="once")
+    once.step(1.0)
+    assert once.finished
+    assert once.distance == length
+    once.distance = 10.0
+    assert not once.finished
+    once.step(0.1)
+    assert once.distance == pytest.approx(10.0 + 0.1 * length)
+    timed = Follower(track, profile=DistanceProfile([0.0, 4.0], [0.0, 40.0], easing="linear"))
+    timed.time = 3.0
+    timed.step(0.5)
+    assert timed.distance == pytest.approx(35.0)
+    for name, value, error in (("distance", np.nan, ValueError), ("velocity", "fast", TypeError)):
+        with pytest.raises(error, match=f"`{name}`"):
+            setattr(car, name, value)
+    with pytest.raises(ValueError, match="`time`"):
+        car.time = np.inf
+    for name in ("finished", "laps", "last_lap_time"):
+        with pytest.raises(AttributeError, match=f"`{name}` is read-only"):
+            setattr(car, name, 1)
+
+
+def test_follow_over_the_lap_line_counts_the_lap(track):
+    length = track.length
+    follower = Follower(track, distance=length - 1.0, window=5.0)
+    follower.follow(track.sample_by_distance(1.0))
+    assert follower.distance == pytest.approx(1.0, abs=1e-7)
+    assert follower.laps == 1
+    assert follower.travelled == pytest.approx(length + 1.0, abs=1e-7)
+    follower.follow(track.sample_by_distance(length - 2.0))
+    assert follower.laps == 0
+    assert follower.travelled == pytest.approx(length - 2.0, abs=1e-7)
+
+
+def test_heading_is_the_tangent_angle_and_the_quaternion_angle():
+    table = ArcLengthTable(catmull_rom(UNEVEN))
+    follower = Follower(table, speed=1.3, mode="ping_pong")
+    turned = 0
+    for _ in range(60):
+        _, orientation = follower.step(0.5)
+        tangent = table.sample_by_distance(follower.distance, nu=1) * np.sign(follower.velocity)
+        expected = math.atan2(tangent[1], tangent[0])
+        assert follower.heading == pytest.approx(expected, abs=1e-15)
+        w, x, y, z = orientation
+        assert (x, y) == (0.0, 0.0)
+        quaternion_angle = 2.0 * math.atan2(z, w)
+        gap = (follower.heading - quaternion_angle + math.pi) % (2 * math.pi) - math.pi
+        assert abs(gap) < 4e-16
+        assert -math.pi < follower.heading <= math.pi
+        turned += follower.velocity < 0.0
+    assert 0 < turned < 60  # both ways along the path
+    # a closed form: a straight line from (0, 0) to (3, 4), and facing back along it
+    line = ArcLengthTable(catmull_rom([[0.0, 0.0], [3.0, 4.0]]))
+    assert Follower(line, distance=2.0).heading == pytest.approx(math.atan2(4.0, 3.0), abs=3e-16)
+    back = Follower(line, distance=4.9, mode="ping_pong")
+    back.step(0.2)  # turned at the end
+    assert back.heading == pytest.approx(math.atan2(-4.0, -3.0), abs=1e-15)
+    assert Follower(ArcLengthTable(catmull_rom([[1.0, 0.0], [-1.0, 0.0]]))).heading == math.pi
+
+
+def test_finished_at_the_frame_that_reaches_the_end_of_a_profile():
+    """Issue 17: 300 steps of 1/30 on a 10 s profile summed to 9.999999999999975 s: not done."""
+    table = ArcLengthTable(catmull_rom(UNEVEN))
+    length = table.length
+    follower = Follower(table, profile=DistanceProfile([0, 10], [0, length]), mode="once")
+    for frame in range(1, 301):
+        follower.step(1 / 30)
+        assert follower.finished == (frame == 300), frame
+    assert follower.time == 10.0  # a compensated sum of the steps
+    assert follower.distance == length
+    # and not early: a frame short, or the clock set an ulp below a tolerance's worth
+    early = Follower(table, profile=DistanceProfile([0, 10], [0, length]), mode="once")
+    early.time = 10.0 - 8 * math.ulp(10.0)
+    early.step(0.0)
+    assert not early.finished
+    assert early.distance < length
+
+
+def test_finished_at_the_frame_that_reaches_the_end_by_speed():
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [10.0, 0.0]]))
+    follower = Follower(table, speed=1.0, mode="once")
+    for frame in range(1, 301):
+        follower.step(1 / 30)
+        assert follower.finished == (frame == 300), frame
+    assert (follower.distance, follower.velocity) == (table.length, 0.0)
+    back = Follower(table, speed=-1.0, distance=table.length, mode="once")
+    for frame in range(1, 301):
+        back.step(1 / 30)
+        assert back.finished == (frame == 300), frame
+    assert back.distance == 0.0
+
+
+def test_distances_outside_the_path_follow_the_mode():
+    """Issue 17: Follower(distance=-8) in loop mode started at length - 8, tables clamp to 0."""
+    table = ArcLengthTable(catmull_rom(UNEVEN))
+    length = table.length
+    looped = Follower(table, distance=-8.0)
+    assert looped.distance == pytest.approx(length - 8.0, abs=1e-12)
+    assert (looped.laps, looped.travelled) == (-1, pytest.approx(-8.0, abs=1e-12))
+    # the same place as running back 8 from 0
+    ran = Follower(table, speed=-8.0)
+    ran.step(1.0)
+    assert ran.distance == pytest.approx(looped.distance, abs=1e-12)
+    assert ran.laps == -1
+    once = Follower(table, distance=-8.0, mode="once")
+    assert once.distance == 0.0
+    assert not once.finished
+    np.testing.assert_array_equal(once.pose().position, table.sample_by_distance(-8.0))
+    assert Follower(table, distance=length + 8.0, mode="once").distance == length
+    bounced = Follower(table, speed=1.0, distance=-8.0, mode="ping_pong")
+    assert bounced.distance == pytest.approx(8.0, abs=1e-12)
+    assert bounced.velocity == -1.0  # reflected: facing back
+    forward = table.sample_by_distance(bounced.distance, nu=1)
+    assert bounced.heading == pytest.approx(math.atan2(-forward[1], -forward[0]), abs=1e-15)
+    setter = Follower(table)
+    setter.distance = -8.0  # the same rule when set
+    assert (setter.distance, setter.laps) == (looped.distance, -1)
