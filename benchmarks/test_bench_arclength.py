@@ -86,3 +86,21 @@ def test_build_100k_segments(benchmark, kind):
     }
     run = warmed(builders[kind])
     benchmark.pedantic(run, rounds=3, iterations=1)
+
+
+@pytest.mark.parametrize("kind", ["baseline-two-calls", "one-call-nu-0-1"])
+def test_positions_and_tangents_1m(benchmark, tables, random_distances, kind):
+    benchmark.group = "positions and unit tangents, 1M random distances (certified 1e-12)"
+    table = tables["hermite-certified-1e-12"]
+    if kind == "baseline-two-calls":
+
+        def run(d):
+            return table.sample_by_distance(d), table.sample_by_distance(d, nu=1)
+    else:
+
+        def run(d):
+            return table.sample_by_distance(d, nu=(0, 1))
+
+    warmed(run, random_distances[:10])
+    places, tangents = benchmark(run, random_distances)
+    assert places.shape == tangents.shape == (random_distances.size, 3)

@@ -1087,3 +1087,72 @@ def test_frame_options_spelled_out_share_the_default_table():
     assert frame_table(table) is not frame_table(table, mode="frenet")
     with pytest.raises(TypeError, match="wobble"):
         frame_table(table, wobble=1)
+
+
+# -- several orders from one conversion (issue 17) --------------------------------------------
+
+
+def _decoration_tables():
+    """Chord and certified tables, open and closed, one with a zero-speed knot (a cusp)."""
+    rng = np.random.default_rng(17)
+    points = rng.uniform(0.0, 10.0, (9, 3))
+    cusp = HermiteSpline(
+        [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], [[1.0, 1.0], [0.0, 0.0], [1.0, -1.0]]
+    )
+    return [
+        ArcLengthTable(catmull_rom(points), samples_per_segment=16),
+        ArcLengthTable(catmull_rom(points, closed=True), tolerance=1e-12),
+        ArcLengthTable(cusp, tolerance=1e-10),
+    ]
+
+
+@pytest.mark.parametrize("table", _decoration_tables(), ids=["chord", "certified-loop", "cusp"])
+def test_several_orders_equal_separate_calls_exactly(table):
+    rng = np.random.default_rng(3)
+    d = rng.uniform(-2.0, table.length + 2.0, (40, 5))
+    d[0, :4] = [0.0, table.length, table.interval_distances[3], -0.0]
+    scalars = [0.0, table.length, float(d[1, 1]), 1, np.float64(d[2, 2])]
+    for nu in [(0, 1), (1, 0), (0, 1, 2), [2], (0, 0), ()]:
+        together = table.sample_by_distance(d, nu=nu)
+        assert isinstance(together, tuple)
+        assert len(together) == len(nu)
+        for order, array in zip(nu, together, strict=True):
+            np.testing.assert_array_equal(array, table.sample_by_distance(d, nu=order))
+            assert array.shape == (*d.shape, table.spline.dim)
+        for x in scalars:
+            for order, array in zip(nu, table.sample_by_distance(x, nu=nu), strict=True):
+                np.testing.assert_array_equal(array, table.sample_by_distance(x, nu=order))
+                assert array.shape == (table.spline.dim,)
+
+
+def test_several_orders_give_unit_tangents_and_keep_the_policy():
+    table = _decoration_tables()[0]
+    d = np.linspace(0.0, table.length, 301)
+    before = d.copy()
+    places, tangents = table.sample_by_distance(d, nu=(0, 1))
+    np.testing.assert_array_equal(d, before)
+    np.testing.assert_allclose(np.linalg.norm(tangents, axis=-1), 1.0, rtol=0, atol=1e-14)
+    # against the spline's own evaluation at the table's parameters
+    u = table.param_at(d)
+    velocity = table.spline(u, nu=1)
+    np.testing.assert_allclose(places, table.spline(u), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        tangents, velocity / np.linalg.norm(velocity, axis=-1, keepdims=True), rtol=0, atol=1e-12
+    )
+    with pytest.raises(ValueError, match=r"`d` must lie in \[0, .*out_of_range='error'"):
+        table.sample_by_distance([1.0, table.length + 1.0], nu=(0, 1), out_of_range="error")
+    with pytest.raises(ValueError, match="`d` must be finite"):
+        table.sample_by_distance([1.0, np.nan], nu=(0, 1))
+    with pytest.raises(ValueError, match="`nu` must be between 0 and 2, got 3"):
+        table.sample_by_distance(1.0, nu=(0, 3))
+    with pytest.raises(TypeError, match="`nu` must be an integer"):
+        table.sample_by_distance(1.0, nu=(0, 1.0))
+
+
+def test_several_orders_split_over_threads_as_one_call(monkeypatch):
+    monkeypatch.setenv("HERMITE_NUM_THREADS", "3")
+    table = _decoration_tables()[1]
+    d = np.random.default_rng(5).uniform(0.0, 3.0 * table.length, 3 * 65536 + 7)
+    places, tangents = table.sample_by_distance(d, nu=(0, 1))
+    np.testing.assert_array_equal(places, table.sample_by_distance(d))
+    np.testing.assert_array_equal(tangents, table.sample_by_distance(d, nu=1))

@@ -269,3 +269,23 @@ def test_bounding_boxes_hold_their_segments_and_children():
             assert np.all(parent[0] <= kids[:, 0])
             assert np.all(parent[1] >= kids[:, 1])
     assert starts[-1] - starts[-2] == 1  # one root
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_one_point_gives_what_one_query_gives_elsewhere(closed):
+    """A 0-d float64 array, as param_at and distance_at give for one query (issue 17)."""
+    table = ArcLengthTable(catmull_rom([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 4.0]],
+                                       closed=closed))  # fmt: skip
+    point = [3.0, 1.0]
+    for near in (None, 2.0, 2, np.float64(2.0), np.array(2.0)):
+        options = {} if near is None else {"near": near, "window": 3.0}
+        one = table.closest_distance(point, **options)
+        batch = table.closest_distance([point, point], **options)
+        for found, elsewhere in ((one, table.param_at(2.0)), (one, table.distance_at(0.5))):
+            assert type(found) is type(elsewhere) is np.ndarray
+            assert (found.shape, found.dtype) == (elsewhere.shape, elsewhere.dtype) == ((), float)
+        assert float(one) == batch[0] == batch[1]
+        assert table.closest_point(point, **options).shape == (2,)
+    # and it is the nearest point: as near as dense sampling finds
+    _, gap = brute_force(table.spline, np.array(point))
+    assert np.linalg.norm(table.closest_point(point) - point) == pytest.approx(gap, abs=1e-12)

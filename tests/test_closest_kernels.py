@@ -226,3 +226,109 @@ def test_segment_nearest_on_a_point_segment_and_an_empty_window(implementation):
     )
     assert t == 0.5
     assert squared == pytest.approx(float(np.sum((still(1.5) - point) ** 2)), rel=1e-15)
+
+
+# -- ranges pruned by the box hierarchy -------------------------------------------------------
+
+RANGES = twins.implementations([kernels], reference, ["closest_in_ranges"])
+RANGE_KINDS = [name for name in twins.NAMES if not (twins.JIT_DISABLED and name == "py_func")]
+
+
+def test_the_range_implementations_are_what_their_names_say():
+    twins.check_implementations(RANGES, reference)
+
+
+def _scan(spline, points, windows):
+    """The plain scan of every segment in each window (the compiled kernel): the definition."""
+    out = np.full(points.shape[0], np.nan)
+    assert (
+        kernels.closest_in_windows(spline.coefficients, points, windows, spline.closed, out) == -1
+    )
+    return out
+
+
+def _pruned(kind, spline, points, windows, slack=None):
+    boxes, starts = bounding_boxes(spline)
+    if slack is None:
+        slack = 1e-12 * float(np.abs(spline.coefficients).sum(axis=1).max())
+    out = np.full(points.shape[0], np.nan)
+    found = RANGES[kind].closest_in_ranges(
+        spline.coefficients, boxes, starts, slack, points, windows, spline.closed, out
+    )
+    assert found == -1
+    return out
+
+
+def _random_windows(rng, n, count, closed):
+    """Windows of every kind: short, long, across a closed curve's seam, a whole lap, at knots."""
+    low = rng.uniform(0.0, n, count)
+    span = np.exp(rng.uniform(np.log(1e-3), np.log(n), count))
+    low[: count // 8] = np.floor(low[: count // 8])  # on knots
+    span[count // 8 : count // 4] = np.round(span[count // 8 : count // 4])  # ending on knots
+    span[count // 4 : count // 4 + 4] = [0.0, n, n - 1e-9, 2.0]
+    high = low + span
+    if not closed:
+        low, high = np.clip(low, 0.0, n), np.clip(high, 0.0, n)
+        high[-3:] = n
+        low[-2:] = [n, n - 2.5]
+    return np.ascontiguousarray(np.column_stack([low, high]))
+
+
+@pytest.mark.parametrize("kind", RANGE_KINDS)
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_pruned_ranges_equal_the_scan_exactly(kind, closed, dim):
+    """Bit for bit the parameter the scan of every segment in the window gives (the twin: as
+    near, since it finds roots another way)."""
+    rng = np.random.default_rng(100 + 10 * dim + closed)
+    spline = random_curve(rng, dim, closed, n=37)
+    n = spline.n_segments
+    count = 60 if kind == "py_func" else 400
+    windows = _random_windows(rng, n, count, closed)
+    on_curve = spline(rng.uniform(0.0, n, count)) + rng.normal(scale=0.05, size=(count, dim))
+    far = rng.normal(size=(count, dim)) * 20.0
+    points = np.ascontiguousarray(np.where(rng.uniform(size=(count, 1)) < 0.7, on_curve, far))
+    u, scan = _pruned(kind, spline, points, windows), _scan(spline, points, windows)
+    if kind == "reference":  # another root finder: the same distances, to rounding
+        np.testing.assert_allclose(gaps(spline, u, points), gaps(spline, scan, points), atol=1e-9)
+    else:
+        np.testing.assert_array_equal(u, scan)
+
+
+@pytest.mark.parametrize("kind", RANGE_KINDS)
+def test_pruned_ranges_break_exact_ties_as_the_scan_does(kind):
+    """Every other segment of this loop is the same cubic, so their nearest points tie exactly.
+
+    A window across the seam holds the high segment numbers first (its lowest parameters)
+    and the low numbers, which the hierarchy visits first, after them: the tie must still go to
+    the window's lowest parameter, as in the scan.
+    """
+    a, b = np.array([0.0, 0.0]), np.array([3.0, 1.0])
+    points = np.array([a, b] * 12)
+    tangents = np.array([[1.0, 2.0], [1.0, -2.0]] * 12)
+    loop = HermiteSpline(points, tangents, closed=True)
+    n = loop.n_segments
+    c = loop.coefficients
+    np.testing.assert_array_equal(c[0], c[2])
+    query = np.array([[1.4, 1.7], [1.4, 1.7], [2.0, -0.5], [0.5, 3.0]])
+    windows = np.array([[n - 5.5, n + 6.25], [n - 3.0, n + 3.0], [n - 7.0, n + 4.5], [3.0, 15.5]])
+    expected = _scan(loop, query, windows)
+    found = _pruned(kind, loop, query, windows)
+    np.testing.assert_array_equal(found, expected)
+    # and the rule itself: the first equally near segment of each window
+    for u, (low, high) in zip(found, windows, strict=True):
+        lap_position = (u - low) % n + low
+        assert low <= lap_position <= high
+        assert lap_position - low < 2.0  # the first or second segment of the window
+
+
+@pytest.mark.parametrize("kind", RANGE_KINDS)
+def test_pruned_ranges_with_no_slack_still_find_the_nearest(kind):
+    """Slack only guards ties against rounding: without it the distances still agree."""
+    rng = np.random.default_rng(3)
+    spline = random_curve(rng, 3, True, n=25)
+    windows = _random_windows(rng, spline.n_segments, 80, True)
+    points = np.ascontiguousarray(rng.normal(size=(80, 3)) * 4.0)
+    u = _pruned(kind, spline, points, windows, slack=0.0)
+    scan = _scan(spline, points, windows)
+    np.testing.assert_allclose(gaps(spline, u, points), gaps(spline, scan, points), atol=1e-12)

@@ -11,12 +11,14 @@ on the calling thread.
 from __future__ import annotations
 
 import math
+from typing import overload
 
 import numpy as np
 import numpy.typing as npt
 
 from hermite import _arclength_kernels as _kernels
 from hermite import _threads
+from hermite._table_layout import unpack
 from hermite._validation import (
     OUT_OF_RANGE,
     FloatArray,
@@ -26,13 +28,28 @@ from hermite._validation import (
     check_choice,
     check_derivative_order,
 )
-from hermite.closest import closest_parameter
+from hermite.closest import closest_parameter, closest_parameter_unchecked
 from hermite.spline import HermiteSpline
 
 __all__ = ["OUT_OF_RANGE", "DistanceQueries", "OutOfRange"]
 
 _MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more than this
 _CHUNK_QUERIES = 65536  # below this a batch of queries is too quick to be worth threads
+
+
+def _real(value: object, name: str) -> float:
+    """:func:`as_real`, with a fast path for a finite Python float (a follower's every frame)."""
+    if type(value) is float and math.isfinite(value):
+        return value
+    return as_real(value, name)
+
+
+def _broadcasts(shape: tuple[int, ...], target: tuple[int, ...]) -> bool:
+    """Whether an array of ``shape`` broadcasts to ``target`` without growing it."""
+    try:
+        return np.broadcast_shapes(shape, target) == target
+    except ValueError:
+        return False
 
 
 class DistanceQueries:
@@ -176,7 +193,10 @@ class DistanceQueries:
         -------
         ndarray, shape (...)
             Distances in ``[0, length]``. Where parts of the curve are equally near a point,
-            either may be returned: their distances to the point agree to rounding.
+            either may be returned: their distances to the point agree to rounding. One point
+            (shape ``(dim,)``) gives a 0-d array, as one distance does in :meth:`param_at` and
+            one parameter in :meth:`distance_at` (NumPy's rule for a scalar in, as in
+            ``scipy.interpolate.PPoly``); ``float()`` of it is the distance.
 
         Examples
         --------
@@ -194,7 +214,10 @@ class DistanceQueries:
         >>> round(float(hairpin.closest_distance([1.0, 0.45], near=hairpin.length)), 6)
         8.256277
         """
-        return self.distance_at(self._closest_parameter(points, near, window))
+        u, lead = self._closest_parameter(points, near, window)
+        out = np.empty(u.shape[0])
+        _kernels.distance_at(self._buffer, u, out)  # u is finite and in [0, n_segments]
+        return out.reshape(lead)
 
     def closest_point(
         self, points: npt.ArrayLike, near: npt.ArrayLike | None = None, window: float | None = None
@@ -211,72 +234,131 @@ class DistanceQueries:
         array([[0.5, 0. ],
                [0. , 0. ]])
         """
-        return self._spline(self._closest_parameter(points, near, window))
+        u, lead = self._closest_parameter(points, near, window)
+        return self._spline(u.reshape(lead))
 
     def _closest_parameter(
         self, points: npt.ArrayLike, near: npt.ArrayLike | None, window: float | None
-    ) -> FloatArray:
-        if near is None:
-            if window is not None:
-                raise ValueError("`window` needs `near`: the distance to search around")
-            return closest_parameter(self._spline, points)
-        start = as_float_array(near, "near")
+    ) -> tuple[FloatArray, tuple[int, ...]]:
+        """Parameters of the nearest points, flat, and the shape of the points without ``dim``."""
+        if near is None and window is not None:
+            raise ValueError("`window` needs `near`: the distance to search around")
         queries = as_float_array(points, "points")
+        dim, spline = self._dim, self._spline
+        if queries.ndim == 0 or queries.shape[-1] != dim:
+            closest_parameter(spline, queries)  # raises its error about the shape
         lead = queries.shape[:-1]
-        try:
-            fits = np.broadcast_shapes(start.shape, lead) == lead
-        except ValueError:
-            fits = False
-        if not fits:
+        flat = queries.reshape(-1, dim)
+        if near is None:
+            return closest_parameter_unchecked(spline, flat, None), lead
+        # a follower's previous distance is a scalar: one window for all the points
+        scalar = type(near) is float or type(near) is int or type(near) is np.float64
+        start: FloatArray | float = _real(near, "near") if scalar else as_float_array(near, "near")
+        if not scalar and not _broadcasts(np.shape(start), lead):
             raise ValueError(
-                f"`near` of shape {start.shape} must broadcast against the points' shape {lead}"
+                f"`near` of shape {np.shape(start)} must broadcast against the points' shape {lead}"
             )
-        reach = 0.1 * self._length if window is None else as_real(window, "window")
+        reach = 0.1 * self._length if window is None else _real(window, "window")
         if not reach > 0.0:
             raise ValueError(f"`window` must be positive, got {reach!r}")
-        length, n_segments = self._length, self._spline.n_segments
-        if self._closed:
+        length, closed = self._length, self._closed
+        if closed:
             if 2.0 * reach >= length:
-                return closest_parameter(self._spline, queries)
-            low = self.param_at(np.mod(start - reach, length))
-            high = self.param_at(np.mod(start + reach, length))
-            high = np.where(high < low, high + n_segments, high)  # the window wraps the seam
+                return closest_parameter_unchecked(spline, flat, None), lead
+            # into the first lap, so that start +- reach cannot overflow
+            start = start % length if scalar else np.mod(start, length)
+        # both ends of every window in one conversion (the kernel wraps a closed curve's)
+        if scalar:
+            low, high = start - reach, start + reach
+            if not closed:
+                low, high = max(low, 0.0), min(high, length)
+            bounds = np.array([[low, high]])
         else:
-            low = self.param_at(np.clip(start - reach, 0.0, length))
-            high = self.param_at(np.clip(start + reach, 0.0, length))
-        return closest_parameter(self._spline, queries, np.stack([low, high], axis=-1))
+            bounds = np.empty((*lead, 2))
+            bounds[..., 0] = start - reach
+            bounds[..., 1] = start + reach
+            bounds = bounds.reshape(-1, 2)
+            if not closed:
+                np.clip(bounds, 0.0, length, out=bounds)
+        ends = bounds.reshape(-1)
+        _kernels.param_at(self._buffer, ends, True, ends)  # in place: each read before written
+        if closed:  # a window across the seam: its high end one lap on
+            if scalar:
+                if ends[1] < ends[0]:
+                    ends[1] += spline.n_segments
+            else:
+                seam = bounds[:, 1] < bounds[:, 0]
+                if seam.any():
+                    bounds[seam, 1] += spline.n_segments
+        if scalar and flat.shape[0] != 1:  # the one window for every point
+            bounds = np.repeat(bounds, flat.shape[0], axis=0)
+        return closest_parameter_unchecked(spline, flat, bounds), lead
 
+    @overload
     def sample_by_distance(
         self, d: npt.ArrayLike, nu: int = 0, out_of_range: OutOfRange | None = None
-    ) -> FloatArray:
+    ) -> FloatArray: ...
+
+    @overload
+    def sample_by_distance(
+        self, d: npt.ArrayLike, nu: tuple[int, ...] | list[int],
+        out_of_range: OutOfRange | None = None,
+    ) -> tuple[FloatArray, ...]: ...  # fmt: skip
+
+    def sample_by_distance(
+        self,
+        d: npt.ArrayLike,
+        nu: int | tuple[int, ...] | list[int] = 0,
+        out_of_range: OutOfRange | None = None,
+    ) -> FloatArray | tuple[FloatArray, ...]:
         """Points on the curve at distances ``d``, or their derivatives with respect to distance.
 
         Parameters
         ----------
         d : array_like, shape (...)
             Distances along the curve.
-        nu : int, default 0
+        nu : int or tuple of int, default 0
             0 for positions, 1 for the unit tangent ``dP/ds``, 2 for the curvature vector
             ``d2P/ds2``. Where the speed is zero (to rounding: a zero tangent, a cusp, a
             zero-length segment) the curvature vector is zero and the unit tangent is its
             one-sided limit from the segment that owns the distance: ``-P''/|P''|`` arriving
             at the end of a segment (the end of an open curve), ``+P''/|P''|`` leaving the
             start of one (every other knot), ``P'''/|P'''|`` where ``P''`` vanishes too. So
-            the direction never flips at a zero-speed point.
+            the direction never flips at a zero-speed point. A tuple (or list) of orders, such
+            as ``(0, 1)`` for positions and unit tangents, converts the distances to spline
+            parameters once and returns one array per order, each equal to what the order
+            alone returns.
         out_of_range : {"clamp", "error"}, optional
             Override the table's policy for distances outside an open curve.
 
         Returns
         -------
-        ndarray, shape (..., dim)
+        ndarray, shape (..., dim), or a tuple of them
             One point (or derivative) per distance; a scalar ``d`` gives shape ``(dim,)``.
+            With a tuple of orders, a tuple of such arrays, in the order of ``nu``.
 
         Raises
         ------
         ValueError
             If ``d`` is NaN or infinite, or outside ``[0, length]`` on an open curve with
-            ``out_of_range="error"``; if ``nu`` is not 0, 1 or 2.
+            ``out_of_range="error"``; if ``nu`` (or an order in it) is not 0, 1 or 2.
+
+        Examples
+        --------
+        Decorations along a path need their places and the way the path runs there:
+
+        >>> from hermite import ArcLengthTable, catmull_rom
+        >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0], [3.0, 4.0]]))
+        >>> places, tangents = table.sample_by_distance([0.0, 2.5, 5.0], nu=(0, 1))
+        >>> places
+        array([[0. , 0. ],
+               [1.5, 2. ],
+               [3. , 4. ]])
+        >>> tangents[1]
+        array([0.6, 0.8])
         """
+        if type(nu) is tuple or type(nu) is list:
+            return self._sample_orders(d, nu, out_of_range)
         if type(nu) is not int or not 0 <= nu <= 2:
             nu = check_derivative_order(nu, max_order=2)
         clamp = self._clamp if out_of_range is None else self._clamp_for(out_of_range)
@@ -311,6 +393,39 @@ class DistanceQueries:
         if bad >= 0:
             self._raise_bad_distance(distances, bad, clamp)
         return out
+
+    def _sample_orders(
+        self, d: npt.ArrayLike, orders: tuple[int, ...] | list[int],
+        out_of_range: OutOfRange | None,
+    ) -> tuple[FloatArray, ...]:  # fmt: skip
+        """:meth:`sample_by_distance` for several orders ``nu`` from one parameter per distance."""
+        checked = [check_derivative_order(order, max_order=2) for order in orders]
+        clamp = self._clamp_for(out_of_range)
+        distances = self._distances(d)
+        u = np.empty(distances.size)
+        bad = _threads.in_parallel(
+            lambda d, o: _kernels.param_at(self._buffer, d, clamp, o),
+            distances.reshape(-1), u, _CHUNK_QUERIES,
+        )  # fmt: skip
+        if bad >= 0:
+            self._raise_bad_distance(distances, bad, clamp)
+        # the evaluations of `sample`, on the coefficients it reads: equal to it bit for bit
+        coefficients = unpack(self._buffer).coefficients
+        closed = self._closed
+        results = []
+        for order in checked:
+
+            def evaluate(u: FloatArray, out: FloatArray, order: int = order) -> int:
+                if order == 0:
+                    _kernels._positions(coefficients, u, closed, out)
+                else:
+                    _kernels._derivatives_by_distance(coefficients, u, order, closed, out)
+                return -1
+
+            out = np.empty((u.shape[0], self._dim))
+            _threads.in_parallel(evaluate, u, out, _CHUNK_QUERIES)
+            results.append(out.reshape(*distances.shape, self._dim))
+        return tuple(results)
 
     def evenly_spaced(
         self, n: int | None = None, spacing: float | None = None, nu: int = 0

@@ -11,6 +11,10 @@ A batch over the whole curve prunes segments with a bounding-box hierarchy: each
 holds its Bezier control points (so the segment, their convex combination, lies inside), and
 each level pairs up neighbouring boxes of the level below. Searching boxes nearest first and
 skipping any box farther than the best point so far leaves a few segments per query to solve.
+A search restricted to a range of the parameter (a follower's window) walks the same hierarchy,
+entering only the nodes that overlap the range, so it solves only the segments of the range that
+no box rules out; it prunes with a margin for rounding and breaks ties as the plain scan
+:func:`closest_in_windows` does, so the two return the same parameters.
 """
 
 from __future__ import annotations
@@ -23,10 +27,13 @@ import numpy as np
 from hermite._jit import kernel, readonly_array
 from hermite._validation import FloatArray
 
-__all__ = ["closest_in_windows", "closest_on_curve", "segment_nearest"]
+__all__ = ["closest_in_ranges", "closest_in_windows", "closest_on_curve", "segment_nearest"]
 
 _DEGREE = 5  # of g
 _NEWTON_STEPS = 100  # a cap: safeguarded Newton converges in a handful, bisection in ~60
+# Range search: a box is skipped only when farther than the best distance so far by this much
+# relative to it, plus the caller's absolute slack, so rounding can never skip a tie.
+_RELATIVE_SLACK = 1e-12
 
 
 @kernel(nogil=True, inline="always")
@@ -213,7 +220,9 @@ def closest_in_windows(coefficients: FloatArray, points: FloatArray, windows: Fl
     """Parameter of the nearest point with u in ``windows[q] = (low, high)`` for each point; -1.
 
     On a periodic curve ``high`` may exceed ``n_segments`` (the window wraps past the start);
-    results lie in ``[0, n_segments]``. Ties go to the lowest parameter in the window.
+    results lie in ``[0, n_segments]``. Ties go to the lowest parameter in the window. Every
+    segment in the window is solved: :func:`closest_in_ranges` gives the same answers with
+    pruning, and calls this for windows of one or two segments.
     """
     n_segments = coefficients.shape[0]
     chain = np.empty((_DEGREE + 1, _DEGREE + 1))
@@ -237,5 +246,128 @@ def closest_in_windows(coefficients: FloatArray, points: FloatArray, windows: Fl
             if squared < best:
                 best = squared
                 best_u = segment + t
+        out[q] = best_u
+    return -1
+
+
+@kernel(
+    nb.int64(readonly_array(3), readonly_array(3), nb.int64[::1], nb.float64, readonly_array(2),
+             readonly_array(2), nb.boolean, nb.float64[::1]),
+    nogil=True,
+)  # fmt: skip
+def closest_in_ranges(coefficients: FloatArray, boxes: FloatArray, level_starts: np.ndarray,
+                      slack: float, points: FloatArray, windows: FloatArray, periodic: bool,
+                      out: FloatArray) -> int:  # fmt: skip
+    """:func:`closest_in_windows`, pruned by the box hierarchy of :func:`closest_on_curve`; -1.
+
+    The same answers as :func:`closest_in_windows` (ties go to the lowest parameter in the
+    window) as long as ``slack`` bounds how far, by rounding, a segment's evaluated points may
+    lie outside its box (the caller passes a small multiple of the coefficients' magnitude).
+    A window is split into at most two runs of segment numbers (one on each lap of a periodic
+    curve); one descent from the lowest node holding both, nearest box first, enters only the
+    nodes whose segments overlap a run, and solves a segment once for each run holding it.
+    """
+    n_segments = coefficients.shape[0]
+    levels = level_starts.shape[0] - 1
+    chain = np.empty((_DEGREE + 1, _DEGREE + 1))
+    roots = np.empty((2, _DEGREE + 1))
+    stack_level = np.empty(2 * levels + 2, dtype=np.int64)
+    stack_node = np.empty(2 * levels + 2, dtype=np.int64)
+    stack_gap = np.empty(2 * levels + 2)  # each node's box distance, computed once
+    for q in range(points.shape[0]):
+        point = points[q]
+        low, high = windows[q, 0], windows[q, 1]
+        first = math.floor(low)
+        last = math.ceil(high) - 1
+        if last < first:
+            last = first
+        if last - first < 2:  # one or two segments: nothing to prune, the plain scan
+            closest_in_windows(coefficients, points[q : q + 1], windows[q : q + 1], periodic,
+                               out[q : q + 1])  # fmt: skip
+            continue
+        lap_first, lap_last = (first // n_segments, last // n_segments) if periodic else (0, 0)
+        if lap_last - lap_first > 1:  # more than one lap: outside the contract, but answered
+            closest_in_windows(coefficients, points[q : q + 1], windows[q : q + 1], periodic,
+                               out[q : q + 1])  # fmt: skip
+            continue
+        # the window as runs of segment numbers: one on each lap it touches
+        base_0 = lap_first * n_segments
+        first_0 = max(first - base_0, 0)
+        last_0 = min(last - base_0, n_segments - 1)
+        base_1 = base_0 + n_segments
+        first_1 = 0
+        last_1 = last - base_1 if lap_last > lap_first else -1
+        if first_0 > last_0:  # an open curve's window at its very end
+            first_0, last_0 = n_segments, -1
+        span_first = min(first_0, first_1) if last_1 >= 0 else first_0
+        span_last = max(last_0, last_1)
+        if span_first > span_last:
+            out[q] = low
+            continue
+        best = math.inf
+        best_u = low
+        best_lap = first - 1  # the window's position of the best segment: ties go to the lowest
+        above = math.inf
+        # start at the lowest node holding every segment of the runs
+        level = 0
+        while level < levels - 1 and (span_first >> level) != (span_last >> level):
+            level += 1
+        node = span_first >> level
+        stack_level[0] = level
+        stack_node[0] = node
+        stack_gap[0] = _box_gap(boxes, level_starts[level] + node, point)
+        top = 1
+        while top > 0:
+            top -= 1
+            if stack_gap[top] > above:
+                continue
+            level = stack_level[top]
+            node = stack_node[top]
+            if level == 0:
+                for run in range(2):
+                    if run == 0 and first_0 <= node <= last_0:
+                        lap_segment = node + base_0
+                    elif run == 1 and first_1 <= node <= last_1:
+                        lap_segment = node + base_1
+                    else:
+                        continue
+                    t_low = max(low - lap_segment, 0.0)
+                    t_high = min(high - lap_segment, 1.0)
+                    squared, t = segment_nearest(coefficients, node, point, t_low, t_high,
+                                                 chain, roots)  # fmt: skip
+                    if squared < best or (squared == best and lap_segment < best_lap):
+                        best = squared
+                        best_u = node + t
+                        best_lap = lap_segment
+                        # boxes beyond this cannot hold a point as near, even by rounding
+                        reach = math.sqrt(best) * (1.0 + _RELATIVE_SLACK) + slack
+                        above = reach * reach
+                continue
+            below = level_starts[level - 1]
+            width = level_starts[level] - below
+            shift = level - 1
+            # the children 2 node and 2 node + 1 that exist and overlap a run
+            child = 2 * node
+            lo, hi = child << shift, ((child + 1) << shift) - 1
+            first_in = child < width and (
+                (hi >= first_0 and lo <= last_0) or (hi >= first_1 and lo <= last_1)
+            )
+            lo, hi = (child + 1) << shift, ((child + 2) << shift) - 1
+            second_in = child + 1 < width and (
+                (hi >= first_0 and lo <= last_0) or (hi >= first_1 and lo <= last_1)
+            )
+            gap_first = _box_gap(boxes, below + child, point) if first_in else 0.0
+            gap_second = _box_gap(boxes, below + child + 1, point) if second_in else 0.0
+            # push the farther first, so that the nearer is searched first
+            if first_in and second_in and gap_second < gap_first:
+                stack_level[top], stack_node[top], stack_gap[top] = shift, child, gap_first
+                top += 1
+                first_in = False
+            if second_in:
+                stack_level[top], stack_node[top], stack_gap[top] = shift, child + 1, gap_second
+                top += 1
+            if first_in:
+                stack_level[top], stack_node[top], stack_gap[top] = shift, child, gap_first
+                top += 1
         out[q] = best_u
     return -1

@@ -3,8 +3,8 @@
 The functions have the kernels' names and signatures and write into ``out`` as they do, so the
 tests run the same suite on both. The quintic's roots come from its companion matrix's
 eigenvalues (``numpy.roots``), polished by Newton steps; :func:`closest_on_curve` solves every
-segment (it takes the box hierarchy only to share the kernel's signature). Only the tests import
-this module.
+segment and :func:`closest_in_ranges` every segment of each window (they take the box hierarchy
+only to share the kernels' signatures). Only the tests import this module.
 """
 
 from __future__ import annotations
@@ -14,7 +14,13 @@ import numpy.typing as npt
 
 from hermite._validation import FloatArray
 
-__all__ = ["closest_in_windows", "closest_on_curve", "segment_nearest", "stationary_quintic"]
+__all__ = [
+    "closest_in_ranges",
+    "closest_in_windows",
+    "closest_on_curve",
+    "segment_nearest",
+    "stationary_quintic",
+]
 
 
 def stationary_quintic(coefficients: FloatArray, point: FloatArray) -> FloatArray:
@@ -119,3 +125,13 @@ def closest_in_windows(coefficients: FloatArray, points: FloatArray, windows: Fl
             coefficients, points[q], segments[keep], t_low[keep], t_high[keep], fallback=low
         )
     return -1
+
+
+def closest_in_ranges(coefficients: FloatArray, boxes: FloatArray,
+                      level_starts: npt.NDArray[np.int64], slack: float, points: FloatArray,
+                      windows: FloatArray, periodic: bool, out: FloatArray) -> int:  # fmt: skip
+    """:func:`closest_in_windows`, with the kernel's signature: nothing is pruned here; -1.
+
+    ``boxes``, ``level_starts`` and ``slack`` (the kernel's pruning) are not used.
+    """
+    return closest_in_windows(coefficients, points, windows, periodic, out)

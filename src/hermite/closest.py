@@ -20,10 +20,12 @@ from hermite._deprecation import warn_renamed
 from hermite._validation import FloatArray, as_float_array, read_only
 from hermite.spline import HermiteSpline
 
-__all__ = ["bounding_boxes", "closest_parameter"]
+__all__ = ["bounding_boxes", "closest_parameter", "closest_parameter_unchecked"]
 
 _CHUNK_QUERIES = 512  # queries per thread at least: each costs microseconds
 _SAFE_SCALE = 1e150  # squared distances of coordinates beyond this could overflow float64
+_FEW = 16  # coordinates; fewer are scanned in Python
+_BOX_SLACK = 1e-12  # of the coefficients' magnitude: how far rounding may put a point off its box
 
 
 def bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
@@ -48,10 +50,16 @@ def bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
     array([[0.    , 0.    ],
            [3.    , 2.3065]])
     """
-    return spline.derived(("bounding_boxes",), _bounding_boxes)
+    boxes, level_starts, _, _ = _search_data(spline)
+    return boxes, level_starts
 
 
-def _bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
+def _search_data(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray, float, float]:
+    """Boxes, level starts, the coefficients' largest magnitude and the pruning slack."""
+    return spline.derived(("closest_search",), _build_search_data)
+
+
+def _build_search_data(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray, float, float]:
     control = spline.to_bezier()
     level = np.stack([control.min(axis=1), control.max(axis=1)], axis=1)
     levels = [level]
@@ -62,7 +70,11 @@ def _bounding_boxes(spline: HermiteSpline) -> tuple[FloatArray, np.ndarray]:
         level = np.stack([pairs[:, :, 0].min(axis=1), pairs[:, :, 1].max(axis=1)], axis=1)
         levels.append(level)
     starts = np.cumsum([0] + [len(rows) for rows in levels]).astype(np.int64)
-    return read_only(np.concatenate(levels)), starts
+    magnitude = np.abs(spline.coefficients)
+    # rounding moves an evaluated point (Horner) and a control point (to_bezier) off the exact
+    # curve by a few ulps of the segment's summed coefficients: far below this slack
+    slack = _BOX_SLACK * float(magnitude.sum(axis=1).max())
+    return read_only(np.concatenate(levels)), starts, float(magnitude.max()), slack
 
 
 def closest_parameter(
@@ -121,36 +133,67 @@ def closest_parameter(
         )
     shape = queries.shape[:-1]
     flat = queries.reshape(-1, spline.dim)
+    bounds = None if ranges is None else _check_ranges(ranges, shape, spline)
+    return closest_parameter_unchecked(spline, flat, bounds).reshape(shape)
+
+
+def closest_parameter_unchecked(
+    spline: HermiteSpline, points: FloatArray, ranges: FloatArray | None
+) -> FloatArray:
+    """:func:`closest_parameter` on checked input: points ``(m, dim)``, ranges ``(m, 2)``.
+
+    For callers that have checked their input already (the arc-length table's
+    ``closest_distance`` builds its ranges from distances): finite float64 points in the spline's
+    space, and ranges as :func:`closest_parameter` leaves them, ``0 <= low <= high``, at most
+    one lap long on a closed spline and within ``[0, n_segments]`` on an open one. Returns the
+    parameters, shape ``(m,)``.
+
+    Examples
+    --------
+    >>> from hermite import catmull_rom
+    >>> line = catmull_rom([[0.0, 0.0], [2.0, 0.0], [4.0, 0.0]])
+    >>> points, ranges = np.array([[1.0, 3.0], [3.5, -1.0]]), np.array([[0.0, 2.0], [0.0, 1.0]])
+    >>> closest_parameter_unchecked(line, points, ranges)  # the second kept to u <= 1
+    array([0.5, 1. ])
+    """
+    boxes, starts, magnitude, slack = _search_data(spline)
     coefficients = spline.coefficients
     # power-of-two rescaling is exact, and keeps squared distances within float64
-    extent = max(float(np.abs(coefficients).max()), float(np.abs(flat).max(initial=0.0)))
-    factor = 1.0
+    if points.size <= _FEW:  # NumPy's reductions cost microseconds on a follower's one point
+        extent = max([magnitude, *map(abs, points.ravel().tolist())])
+    else:
+        extent = max(magnitude, float(np.abs(points).max(initial=0.0)))
     if extent > _SAFE_SCALE or 0.0 < extent < 1.0 / _SAFE_SCALE:
         # a power of two near 1 / extent; capped so a subnormal extent cannot overflow it
         factor = math.ldexp(1.0, min(max(-math.frexp(extent)[1], -1000), 1000))
-        coefficients, flat = coefficients * factor, flat * factor
-    out = np.empty(flat.shape[0])
+        coefficients, points, boxes = coefficients * factor, points * factor, boxes * factor
+        slack *= factor
+    out = np.empty(points.shape[0])
+    one_chunk = points.shape[0] < 2 * _CHUNK_QUERIES  # a follower's point: no thread pool
+    if ranges is None and one_chunk:
+        _kernels.closest_on_curve(coefficients, boxes, starts, points, out)
+        return out
     if ranges is None:
-        boxes, starts = bounding_boxes(spline)
-        boxes = boxes * factor if factor != 1.0 else boxes
         _threads.in_parallel(
             lambda q, o: _kernels.closest_on_curve(coefficients, boxes, starts, q, o),
-            flat, out, _CHUNK_QUERIES,
+            points, out, _CHUNK_QUERIES,
         )  # fmt: skip
-        return out.reshape(shape)
-    bounds = _check_ranges(ranges, shape, spline)
+        return out
+    if one_chunk:
+        _kernels.closest_in_ranges(
+            coefficients, boxes, starts, slack, points, ranges, spline.closed, out
+        )
+        return out
     # each query row carries its point and its range, so the rows can be split among threads
     _threads.in_parallel(
-        lambda q, o: _kernels.closest_in_windows(
-            coefficients,
-            np.ascontiguousarray(q[:, :-2]),
-            np.ascontiguousarray(q[:, -2:]),
-            spline.closed,
-            o,
+        lambda q, o: _kernels.closest_in_ranges(
+            coefficients, boxes, starts, slack,
+            np.ascontiguousarray(q[:, :-2]), np.ascontiguousarray(q[:, -2:]),
+            spline.closed, o,
         ),
-        np.ascontiguousarray(np.concatenate([flat, bounds], axis=1)), out, _CHUNK_QUERIES,
+        np.ascontiguousarray(np.concatenate([points, ranges], axis=1)), out, _CHUNK_QUERIES,
     )  # fmt: skip
-    return out.reshape(shape)
+    return out
 
 
 def _check_ranges(
