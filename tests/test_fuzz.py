@@ -1117,11 +1117,16 @@ def test_scalar_distance_given_as_a_huge_int():
 
 
 def test_orientation_shortcut_with_a_scalar_roll_angle():
-    """roll=([0.0], 0.5) is valid for FrameTable, but the shortcut's cache key runs
-    np.asarray on the ragged pair: numpy's 'inhomogeneous shape' ValueError names nothing."""
+    """roll=([0.0], 0.5), a single key, was once a constant bank; roll keys now need two (a
+    constant bank is ([0, length], [a, a])). Both the table and the shortcut, whose cache key
+    runs np.asarray on the ragged pair, must refuse it naming `roll`, not with numpy's
+    'inhomogeneous shape' error."""
     table = ArcLengthTable(catmull_rom([[0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [2.0, 0.0, 1.0]]))
-    assert check_call(FrameTable, table, roll=([0.0], 0.5)) is not None
-    check_call(orientation_by_distance, table, 1.0, roll=([0.0], 0.5))
+    assert check_call(FrameTable, table, roll=([0.0], 0.5)) is None
+    assert check_call(orientation_by_distance, table, 1.0, roll=([0.0], 0.5)) is None
+    for call in (FrameTable, lambda t, **o: orientation_by_distance(t, 1.0, **o)):
+        with pytest.raises(ValueError, match="`roll`"):
+            call(table, roll=([0.0], 0.5))
 
 
 def test_frames_at_the_end_of_a_curve_ending_in_a_repeated_point():
