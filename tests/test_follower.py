@@ -7,6 +7,8 @@ import pickle
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.interpolate import PchipInterpolator
 
@@ -698,3 +700,36 @@ def test_distances_outside_the_path_follow_the_mode():
     setter = Follower(table)
     setter.distance = -8.0  # the same rule when set
     assert (setter.distance, setter.laps) == (looped.distance, -1)
+
+
+@given(
+    speed=st.floats(-80.0, 80.0).filter(lambda v: abs(v) > 0.5),
+    start=st.floats(-500.0, 500.0),
+    steps=st.lists(st.floats(0.0, 0.5), min_size=1, max_size=60),
+)
+def test_laps_and_crossing_times_match_the_motion_at_constant_speed(track, speed, start, steps):
+    """Against s(t) = start + speed t: the lap count is floor(s / length), and each step that
+    crosses lines reports the time of the last one, inside the step."""
+    length = track.length
+
+    def off_the_lines(s):  # a distance on a lap line, to rounding, may count either way
+        return abs(s / length - round(s / length)) > 1e-9
+
+    follower = Follower(track, speed=speed, distance=start)
+    if off_the_lines(start):
+        assert follower.laps == math.floor(start / length)
+    elapsed = 0.0
+    for dt in steps:
+        before = follower.laps
+        follower.step(dt)
+        elapsed += dt
+        exact = start + speed * elapsed
+        assert follower.travelled == pytest.approx(exact, abs=1e-9)
+        if off_the_lines(exact):
+            assert follower.laps == math.floor(exact / length)
+        if follower.laps != before:
+            # the last line passed: the highest going forwards, the lowest going back
+            line = max(before, follower.laps) * length if speed > 0 else before * length
+            crossed = (line - start) / speed
+            assert follower.last_lap_time == pytest.approx(crossed, abs=1e-9)
+            assert elapsed - dt - 1e-9 <= follower.last_lap_time <= elapsed + 1e-9
