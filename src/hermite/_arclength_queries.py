@@ -284,8 +284,9 @@ class DistanceQueries:
         _kernels.param_at(self._buffer, ends, True, ends)  # in place: each read before written
         if closed:  # a window across the seam: its high end one lap on
             if scalar:
-                if ends[1] < ends[0]:
-                    ends[1] += spline.n_segments
+                u_low, u_high = ends.tolist()
+                if u_high < u_low:
+                    ends[1] = u_high + spline.n_segments
             else:
                 seam = bounds[:, 1] < bounds[:, 0]
                 if seam.any():
