@@ -244,9 +244,9 @@ class Follower:
     Notes
     -----
     `distance`, `velocity`, `speed` and `time` may be set between steps (a respawn, a rejoin
-    after a collision). A new `distance` applies at once, by the rule for ``distance`` above;
-    a new `velocity` is where ``max_acceleration`` ramps back to `speed` from (without it every
-    step moves at `speed`). On a profile a step sets both from `time`: set `time` instead.
+    after a collision). A new `distance` applies at once, by the rule above, and clears
+    `finished`, as a new `speed` does; a new `velocity` is where ``max_acceleration`` ramps back
+    to `speed` from (without it, steps move at `speed`). On a profile, steps follow `time`.
 
     Examples
     --------
