@@ -618,6 +618,7 @@ def test_websocket_closes_on_protocol_errors(server, send, code):
 def test_serve_in_process_prints_the_url_opens_it_and_stops_on_ctrl_c(capsys, monkeypatch):
     opened = []
     monkeypatch.setattr(explainer.webbrowser, "open", opened.append)
+    monkeypatch.setenv("DISPLAY", ":0")  # a desktop, so a browser is opened
     served = []
 
     def ready(server):
@@ -669,3 +670,18 @@ def test_the_demo_command_in_process(monkeypatch, capsys):
     assert (
         "--port: cannot listen on 127.0.0.1:8000: Address already in use" in capsys.readouterr().err
     )
+
+
+def test_with_no_display_it_asks_the_user_to_open_the_page(capsys, monkeypatch):
+    opened = []
+    monkeypatch.setattr(explainer.webbrowser, "open", opened.append)
+    monkeypatch.setattr(explainer.sys, "platform", "linux")
+    for name in ("BROWSER", "DISPLAY", "WAYLAND_DISPLAY"):
+        monkeypatch.delenv(name, raising=False)
+
+    def ready(server):
+        raise KeyboardInterrupt
+
+    explainer.serve(0, on_ready=ready)
+    assert "no display here: open the address above in a browser" in capsys.readouterr().out
+    assert opened == []

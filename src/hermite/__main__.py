@@ -3,9 +3,10 @@
 - ``python -m hermite demo [--port N] [--no-browser] [--save DIR]``: the interactive
   explainer, a web page served on ``127.0.0.1`` (:mod:`hermite.explainer`; a free port unless
   ``--port``). It prints the address as ``http://127.0.0.1:PORT/`` on its own line, opens it
-  in the default browser unless ``--no-browser``, and stops on Ctrl-C. With ``--save`` it
-  serves nothing and writes the explainer's figures (PNG and GIF, :mod:`hermite.demo`) to
-  ``DIR`` instead; ``DIR`` and any missing parent directories are created.
+  in the default browser unless ``--no-browser`` (or there is no display), and stops on
+  Ctrl-C. With ``--save`` it serves nothing and writes the explainer's figures (PNG and GIF,
+  :mod:`hermite.demo`) to ``DIR`` instead; ``DIR`` and any missing parent directories are
+  created.
 - ``python -m hermite car [--out FILE] [--mode up_vector] [--frames N] [--speed V]``: the car
   on the 3D track (:mod:`hermite.car`), live in a window or written to ``FILE``, a ``.gif`` or
   an ``.mp4`` (which needs ffmpeg); missing parent directories of ``FILE`` are created.

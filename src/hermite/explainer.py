@@ -29,6 +29,8 @@ True
 from __future__ import annotations
 
 import json
+import os
+import sys
 import threading
 import time
 import webbrowser
@@ -342,6 +344,17 @@ def warm_up() -> float:
     return time.perf_counter() - began
 
 
+def _can_show_a_page() -> bool:
+    """Whether ``webbrowser`` would open a graphical browser rather than a text one.
+
+    On Linux with no display, ``webbrowser`` falls back to console browsers (lynx, w3m) that
+    would take over the terminal the server prints to; ``$BROWSER`` is the user's own choice.
+    """
+    if os.environ.get("BROWSER") or not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
 def serve(
     port: int = 0,
     *,
@@ -352,7 +365,8 @@ def serve(
     """Serve the explainer until Ctrl-C.
 
     Prints the URL on its own line, opens it in the default browser unless ``open_browser`` is
-    false, and compiles the API's kernels in the background (the page shows that it waits).
+    false (or, on Linux, no display and no ``$BROWSER`` is set: then it says so), and compiles
+    the API's kernels in the background (the page shows that it waits).
 
     Parameters
     ----------
@@ -376,8 +390,10 @@ def serve(
             print(f"kernels ready in {seconds:.1f} s", flush=True)
 
     threading.Thread(target=compile_kernels, name="hermite-warm-up", daemon=True).start()
-    if open_browser:
+    if open_browser and _can_show_a_page():
         threading.Thread(target=webbrowser.open, args=(server.url,), daemon=True).start()
+    elif open_browser:
+        print("no display here: open the address above in a browser", flush=True)
     try:
         if on_ready is not None:
             on_ready(server)
