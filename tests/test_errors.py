@@ -600,7 +600,7 @@ CASES = [
         esc("`forward_axis` and `up_axis` must be perpendicular, got [1.0, 0.0, 0.0] and ")
         + esc("[0.7071067811865475, 0.0, 0.7071067811865475]")
         + "$",
-        id="engines-axes-not-perpendicular",
+        id="validation-oblique-body-axes-engines",
     ),
     # -- basis.py -------------------------------------------------------------------------------
     pytest.param(
@@ -650,7 +650,7 @@ CASES = [
         lambda: FrameTable(table3d(), forward_axis=(2.0, 0.0, 0.0), up_axis=(1.0, 1.0, 0.0)),
         ValueError,
         esc("`forward_axis` and `up_axis` must be perpendicular, got [1.0, 0.0, 0.0] and [0.7071"),
-        id="frames-oblique-body-axes",
+        id="validation-oblique-body-axes-frames",
     ),
     pytest.param(
         lambda: FrameTable(table3d(), max_turn=1.0),

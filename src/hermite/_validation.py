@@ -32,6 +32,7 @@ __all__ = [
     "as_points",
     "as_real",
     "as_unit_vector",
+    "body_axes",
     "check_choice",
     "check_derivative_order",
     "check_flag",
@@ -233,3 +234,15 @@ def as_unit_vector(vector: object, name: str) -> FloatArray:
     if not np.any(array):
         raise ValueError(f"`{name}` must be nonzero, got {array.tolist()}")
     return unit_rows(array, name)
+
+
+def body_axes(forward_axis: object, up_axis: object) -> tuple[FloatArray, FloatArray]:
+    """A body's forward and up axes as unit 3-vectors, checked to be perpendicular."""
+    forward = as_unit_vector(forward_axis, "forward_axis")
+    up = as_unit_vector(up_axis, "up_axis")
+    if abs(float(np.dot(forward, up))) > 1e-9:
+        raise ValueError(
+            "`forward_axis` and `up_axis` must be perpendicular, got "
+            f"{forward.tolist()} and {up.tolist()}"
+        )
+    return forward, up

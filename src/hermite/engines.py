@@ -44,7 +44,7 @@ from typing import Literal, NamedTuple, cast
 import numpy as np
 import numpy.typing as npt
 
-from hermite._validation import FloatArray, as_float_array, as_unit_vector, check_choice, unit_rows
+from hermite._validation import FloatArray, as_float_array, body_axes, check_choice, unit_rows
 from hermite.quaternion import from_matrix, multiply, to_matrix
 
 __all__ = [
@@ -186,13 +186,7 @@ def to_engine(
     points = _array(positions, "positions", 3, "x, y, z")
     raw = _array(orientations, "orientations", 4, "scalar-first w, x, y, z")
     quaternions = unit_rows(raw, "orientations")
-    forward = as_unit_vector(forward_axis, "forward_axis")
-    up = as_unit_vector(up_axis, "up_axis")
-    if abs(float(np.dot(forward, up))) > 1e-9:
-        raise ValueError(
-            "`forward_axis` and `up_axis` must be perpendicular, got "
-            f"{forward.tolist()} and {up.tolist()}"
-        )
+    forward, up = body_axes(forward_axis, up_axis)
     world = axes.world
     sign = float(np.linalg.det(world))  # +1 or -1 exactly for a signed permutation
     # C R C^T has the quaternion (w, det(C) C v); k turns the engine's body onto C's image of ours.

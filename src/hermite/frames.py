@@ -68,6 +68,7 @@ from hermite._validation import (
     as_float_array,
     as_real,
     as_unit_vector,
+    body_axes,
     check_choice,
     read_only,
 )
@@ -203,13 +204,7 @@ class FrameTable:
         self._mode = check_choice(mode, "mode", FRAME_MODES)
         self._clamp = check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp"
         self._up = as_unit_vector(up, "up")
-        forward = as_unit_vector(forward_axis, "forward_axis")
-        body_up = as_unit_vector(up_axis, "up_axis")
-        if abs(float(np.dot(forward, body_up))) > 1e-9:
-            raise ValueError(
-                "`forward_axis` and `up_axis` must be perpendicular, got "
-                f"{forward.tolist()} and {body_up.tolist()}"
-            )
+        forward, body_up = body_axes(forward_axis, up_axis)
         self._body = read_only(np.stack([forward, body_up, np.cross(forward, body_up)], axis=1))
         bound = as_real(tolerance, "tolerance")
         low, high = _TOLERANCE_RANGE
