@@ -24,7 +24,6 @@ import argparse
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -32,16 +31,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from processes import cpu_shares, descendants
-
-FLAGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
+from processes import CHROMIUM_FLAGS, cpu_shares, descendants, find_chromium
 
 
 def start_server():
@@ -131,7 +121,7 @@ ROUND_TRIPS = """async (curve) => {
 
 def one_run(playwright, chromium):
     server, url = start_server()
-    browser = playwright.chromium.launch(executable_path=chromium, args=FLAGS)
+    browser = playwright.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS)
     figures = {}
     try:
         page = open_page(browser, url)
@@ -166,7 +156,7 @@ def main():
     arguments = parser.parse_args()
     from playwright.sync_api import sync_playwright
 
-    chromium = os.environ.get("HERMITE_CHROMIUM") or shutil.which("chromium")
+    chromium = find_chromium()
     with sync_playwright() as playwright:
         runs = [one_run(playwright, chromium) for _ in range(arguments.runs)]
     print("| run | drag 5 pts p50 / p95 | drag 50 pts p50 / p95 | /api/curve 50 pts: fetch / "

@@ -1,10 +1,35 @@
-"""CPU time of processes and their trees, from ``/proc`` (Linux): for idle-CPU figures."""
+"""The browser the explainer tests start, and the CPU time of processes from ``/proc`` (Linux)."""
 
 from __future__ import annotations
 
 import os
+import shutil
 import time
 from pathlib import Path
+
+# Debian's Chromium, headless, on a machine with no network: without the background-networking
+# flags its connection attempts are refused, many at a time.
+CHROMIUM_FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+]
+
+
+def find_chromium():
+    """``$HERMITE_CHROMIUM``, else Chromium on the PATH, else None."""
+    named = os.environ.get("HERMITE_CHROMIUM")
+    if named:
+        return named
+    for name in ("chromium", "chromium-browser"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
 
 
 def cpu_seconds(pids):

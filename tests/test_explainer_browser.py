@@ -21,7 +21,6 @@ import http.client
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -31,31 +30,11 @@ import numpy as np
 import pytest
 
 from explainer_truth import TruthCurve, chord_errors
-from processes import cpu_shares, descendants
+from processes import CHROMIUM_FLAGS, cpu_shares, descendants, find_chromium
 
 pytestmark = pytest.mark.filterwarnings("ignore::ResourceWarning")
 
-CHROMIUM_FLAGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--disable-quic",
-]
 READY_TIMEOUT = 180_000  # ms: a first run compiles the kernels the API needs
-
-
-def find_chromium():
-    named = os.environ.get("HERMITE_CHROMIUM")
-    if named:
-        return named
-    for name in ("chromium", "chromium-browser"):
-        found = shutil.which(name)
-        if found:
-            return found
-    return None
 
 
 def missing(reason):
