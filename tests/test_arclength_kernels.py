@@ -24,9 +24,11 @@ from hermite import HermiteSpline, catmull_rom
 from hermite import _arclength_build_kernels as build_kernels
 from hermite import _arclength_kernels as kernels
 from hermite import _arclength_reference as reference
+from hermite import _closest_kernels as closest_kernels
 from hermite import _table_layout as layout
 from hermite._quadrature import CHEB_FROM_VALUES, EPS, INVERSE_ORDER, ROUGH_CHORDS
 from hermite._spline_reference import locate_segments
+from hermite.closest import search_arguments
 
 TOLERANCES = (1e-6, 1e-10, 1e-12)
 SEEDS = range(8)
@@ -35,7 +37,7 @@ IMPLEMENTATIONS = twins.implementations(
     [build_kernels, kernels],
     reference,
     ["chord_nodes", "build_certified", "bucket_starts", "param_at", "sample", "sample_one",
-     "distance_at"],
+     "distance_at", "closest_near", "closest_near_one"],
 )  # fmt: skip
 implementation = twins.fixture(IMPLEMENTATIONS)
 
@@ -620,3 +622,123 @@ def test_clamped_ends_on_open_curve(implementation):
         assert got[5] == 0.0, name  # the ends' parameters exactly
         assert got[6] == spline.n_segments, name
         check_param_truth(Table(name, buffer, tolerance), d, got, "open")
+
+
+# -- the nearest point near a distance: a follower's frame in one call ------------------------
+
+
+def near_case(seed, buffer, rng, count=40):
+    """Points around the curve, window starts (off an open curve, laps away on a loop, on the
+    ends and the seam) and reaches, short and long (less than half a loop)."""
+    spline = spline_of(seed)
+    length = length_of(buffer)
+    n = spline.n_segments
+    points = spline(rng.uniform(0.0, n, count)) + rng.normal(scale=0.3, size=(count, spline.dim))
+    far = 3.0 * length if spline.closed else 0.2 * length
+    starts = rng.uniform(-far, length + far, count)
+    starts[:5] = [0.0, length, np.nextafter(length, 0.0), 0.5 * length, -0.0]
+    reaches = (0.01 * length, 0.2 * length, 0.49 * length if spline.closed else 2.0 * length)
+    return np.ascontiguousarray(points), starts, reaches
+
+
+def near_by_three_kernels(buffer, spline, points, starts, reach):
+    """The definition: the windows' ends by param_at, the ranges searched by closest_in_ranges,
+    the parameters found measured by distance_at (the compiled kernels, one after another)."""
+    length = length_of(buffer)
+    if spline.closed:
+        starts = np.mod(starts, length)
+    ends = np.column_stack([starts - reach, starts + reach])
+    if not spline.closed:
+        ends = np.clip(ends, 0.0, length)
+    ranges = np.empty_like(ends)
+    assert kernels.param_at(buffer, ends.ravel(), True, ranges.reshape(-1)) == -1
+    if spline.closed:
+        ranges[ranges[:, 1] < ranges[:, 0], 1] += spline.n_segments
+    boxes, level_starts, slack, _, _ = search_arguments(spline, points)
+    u, d = np.empty(len(points)), np.empty(len(points))
+    assert closest_kernels.closest_in_ranges(spline.coefficients, boxes, level_starts, slack,
+                                             points, ranges, spline.closed, u) == -1  # fmt: skip
+    assert kernels.distance_at(buffer, u, d) == -1
+    return u, d
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_closest_near_is_the_three_kernels_in_one_call(implementation, seed):
+    """Bit for bit the three kernels in turn (the NumPy twin, which finds roots another way:
+    points as near, to rounding, and their distances as distance_at measures them)."""
+    spline = spline_of(seed)
+    rng = np.random.default_rng(seed)
+    for name, buffer, _ in tables(seed)[:: 1 if implementation.name == "kernel" else 3]:
+        points, starts, reaches = near_case(seed, buffer, rng)
+        boxes, level_starts, slack, factor, _ = search_arguments(spline, points)
+        for reach in reaches:
+            out = np.vstack([starts, np.full(starts.size, np.nan)])
+            assert implementation.closest_near(buffer, boxes, level_starts, slack, factor, points,
+                                               reach, out) == -1  # fmt: skip
+            u, d = near_by_three_kernels(buffer, spline, points, starts, reach)
+            if implementation.name != "reference":
+                np.testing.assert_array_equal(out, np.vstack([u, d]), err_msg=name)
+                continue
+            gaps = np.linalg.norm(spline(out[0]) - points, axis=1)
+            exact = np.linalg.norm(spline(u) - points, axis=1)
+            np.testing.assert_allclose(gaps, exact, rtol=0, atol=1e-9, err_msg=name)
+            measured = np.empty(u.size)
+            reference.distance_at(buffer, out[0], measured)
+            np.testing.assert_array_equal(out[1], measured, err_msg=name)
+
+
+@pytest.mark.parametrize("seed", SEEDS[:4])
+def test_closest_near_with_rescaled_search_gives_the_same_answers(implementation, seed):
+    """The search may run on coordinates scaled by a power of two (extreme curves): exact, so
+    the parameters and distances are those of the unscaled search, bit for bit."""
+    spline = spline_of(seed)
+    rng = np.random.default_rng(seed)
+    name, buffer, _ = tables(seed)[-1]
+    points, starts, (_, reach, _) = near_case(seed, buffer, rng)
+    boxes, level_starts, slack, factor, _ = search_arguments(spline, points)
+    assert factor == 1.0
+    plain = np.vstack([starts, starts])
+    implementation.closest_near(buffer, boxes, level_starts, slack, 1.0, points, reach, plain)
+    for factor in (2.0**-40, 2.0**50):  # within range: squares neither overflow nor underflow
+        scaled = np.vstack([starts, starts])
+        found = implementation.closest_near(buffer, boxes * factor, level_starts, slack * factor,
+                                            factor, points * factor, reach, scaled)  # fmt: skip
+        assert found == -1
+        np.testing.assert_array_equal(scaled, plain, err_msg=name)
+
+
+@pytest.mark.parametrize("seed", SEEDS[::2])
+def test_closest_near_one_is_closest_near_for_one_point(implementation, seed):
+    """The follower's scalar call answers as the batch does, bit for bit, scaled or not (the
+    twin's distances to an ulp: its matrix product rounds differently for one row)."""
+    spline = spline_of(seed)
+    rng = np.random.default_rng(seed)
+
+    def same(one, column):
+        if implementation.name != "reference":
+            return one == tuple(column)
+        return one[0] == column[0] and one[1] == pytest.approx(column[1], rel=4 * EPS, abs=0)
+
+    for name, buffer, _ in tables(seed)[::3]:
+        points, starts, reaches = near_case(seed, buffer, rng, count=12)
+        boxes, level_starts, slack, factor, _ = search_arguments(spline, points)
+        for reach in reaches:
+            batch = np.vstack([starts, starts])
+            implementation.closest_near(buffer, boxes, level_starts, slack, factor, points,
+                                        reach, batch)  # fmt: skip
+            for q, start in enumerate(starts):
+                one = implementation.closest_near_one(buffer, boxes, level_starts, slack, factor,
+                                                      points[q], reach, float(start))  # fmt: skip
+                assert same(one, batch[:, q]), name
+            tiny = 2.0**-30
+            one = implementation.closest_near_one(
+                buffer,
+                boxes * tiny,
+                level_starts,
+                slack * tiny,
+                tiny,
+                points[0] * tiny,
+                reach,
+                float(starts[0]),
+            )
+            assert same(one, batch[:, 0]), name

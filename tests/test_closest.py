@@ -289,3 +289,25 @@ def test_one_point_gives_what_one_query_gives_elsewhere(closed):
     # and it is the nearest point: as near as dense sampling finds
     _, gap = brute_force(table.spline, np.array(point))
     assert np.linalg.norm(table.closest_point(point) - point) == pytest.approx(gap, abs=1e-12)
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_a_large_batch_near_distances_is_split_without_changing_an_answer(closed):
+    """Over 1024 points go to threads in chunks (rows of point and window start); every
+    answer is the one the same point gets alone in a small batch, bit for bit."""
+    rng = np.random.default_rng(31 + closed)
+    table = ArcLengthTable(catmull_rom(rng.normal(size=(40, 3)).cumsum(axis=0), closed=closed))
+    count = 2500
+    d = rng.uniform(0.0, table.length, count)
+    points = table.sample_by_distance(d) + rng.normal(scale=0.5, size=(count, 3))
+    for near in (d + rng.normal(scale=2.0, size=count), float(d[0])):
+        starts = np.broadcast_to(near, count)
+        found = table.closest_distance(points, near=near, window=4.0)
+        where = table.closest_point(points, near=near, window=4.0)
+        alone_d, alone_p = [], []
+        for k in range(0, count, 100):
+            chunk, start = points[k : k + 100], starts[k : k + 100]
+            alone_d.append(table.closest_distance(chunk, near=start, window=4.0))
+            alone_p.append(table.closest_point(chunk, near=start, window=4.0))
+        np.testing.assert_array_equal(found, np.concatenate(alone_d))
+        np.testing.assert_array_equal(where, np.concatenate(alone_p))

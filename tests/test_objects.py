@@ -132,8 +132,12 @@ print(json.dumps([repr(result), sorted(kernels.values()), sorted(ran), sorted(en
 """
 
 # Kernels warm_up() does not run: buffer growth in certified table builds, which the tiny
-# warm-up curve never outgrows (they are compiled into the builds all the same).
-_NOT_WARMED = {"_kernel_tools.grow", "_kernel_tools.grow_rows"}
+# warm-up curve never outgrows (they are compiled into the builds all the same), and the plain
+# scan of a parameter window, which no query calls: the definition the tests hold the pruned
+# range search to.
+_NOT_WARMED = {
+    "_kernel_tools.grow", "_kernel_tools.grow_rows", "_closest_kernels.closest_in_windows"
+}  # fmt: skip
 
 
 @pytest.fixture(scope="module")

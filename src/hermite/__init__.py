@@ -133,3 +133,5 @@ def warm_up(progress: Callable[[int, int, str], object] | None = None) -> None:
     table = ArcLengthTable(path)
     table.closest_distance([[0.5, 0.5, 0.0]])
     table.closest_distance([[0.5, 0.5, 0.0]], near=0.5, window=0.5)
+    table.closest_distance([0.5, 0.5, 0.0], near=0.5, window=0.5)  # a follower's one point
+    closest_parameter(path, [[0.5, 0.5, 0.0]], ranges=[[0.0, 1.5]])

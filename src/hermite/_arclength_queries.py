@@ -28,18 +28,19 @@ from hermite._validation import (
     check_choice,
     check_derivative_order,
 )
-from hermite.closest import closest_parameter, closest_parameter_unchecked
+from hermite.closest import closest_parameter, closest_parameter_unchecked, search_arguments
 from hermite.spline import HermiteSpline
 
 __all__ = ["OUT_OF_RANGE", "DistanceQueries", "OutOfRange"]
 
 _MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more than this
 _CHUNK_QUERIES = 65536  # below this a batch of queries is too quick to be worth threads
+_CLOSEST_CHUNK = 512  # closest points per thread at least, as hermite.closest splits them
 
 
 def _real(value: object, name: str) -> float:
-    """:func:`as_real`, with a fast path for a finite Python float (a follower's every frame)."""
-    if type(value) is float and math.isfinite(value):
+    """:func:`as_real`, with a fast path for a finite float (a follower's every frame)."""
+    if (type(value) is float or type(value) is np.float64) and math.isfinite(value):
         return value
     return as_real(value, name)
 
@@ -214,10 +215,11 @@ class DistanceQueries:
         >>> round(float(hairpin.closest_distance([1.0, 0.45], near=hairpin.length)), 6)
         8.256277
         """
-        u, lead = self._closest_parameter(points, near, window)
-        out = np.empty(u.shape[0])
-        _kernels.distance_at(self._buffer, u, out)  # u is finite and in [0, n_segments]
-        return out.reshape(lead)
+        u, distances, lead = self._closest(points, near, window)
+        if distances is None:
+            distances = np.empty(u.shape[0])
+            _kernels.distance_at(self._buffer, u, distances)  # u is finite, in [0, n_segments]
+        return distances.reshape(lead)
 
     def closest_point(
         self, points: npt.ArrayLike, near: npt.ArrayLike | None = None, window: float | None = None
@@ -234,13 +236,17 @@ class DistanceQueries:
         array([[0.5, 0. ],
                [0. , 0. ]])
         """
-        u, lead = self._closest_parameter(points, near, window)
+        u, _, lead = self._closest(points, near, window)
         return self._spline(u.reshape(lead))
 
-    def _closest_parameter(
+    def _closest(
         self, points: npt.ArrayLike, near: npt.ArrayLike | None, window: float | None
-    ) -> tuple[FloatArray, tuple[int, ...]]:
-        """Parameters of the nearest points, flat, and the shape of the points without ``dim``."""
+    ) -> tuple[FloatArray, FloatArray | None, tuple[int, ...]]:
+        """Parameters of the nearest points (flat), their distances or None, the points' shape.
+
+        A search near a distance finds the distances in the same kernel call; the global
+        search leaves them to the caller, which may not need them.
+        """
         if near is None and window is not None:
             raise ValueError("`window` needs `near`: the distance to search around")
         queries = as_float_array(points, "points")
@@ -250,50 +256,51 @@ class DistanceQueries:
         lead = queries.shape[:-1]
         flat = queries.reshape(-1, dim)
         if near is None:
-            return closest_parameter_unchecked(spline, flat, None), lead
+            return closest_parameter_unchecked(spline, flat, None), None, lead
         # a follower's previous distance is a scalar: one window for all the points
         scalar = type(near) is float or type(near) is int or type(near) is np.float64
-        start: FloatArray | float = _real(near, "near") if scalar else as_float_array(near, "near")
-        if not scalar and not _broadcasts(np.shape(start), lead):
-            raise ValueError(
-                f"`near` of shape {np.shape(start)} must broadcast against the points' shape {lead}"
-            )
+        start: FloatArray | float
+        if scalar:
+            start = one = _real(near, "near")
+        else:
+            start = as_float_array(near, "near")
+            if not _broadcasts(start.shape, lead):
+                raise ValueError(
+                    f"`near` of shape {start.shape} must broadcast against the points' shape {lead}"
+                )
+            start = np.broadcast_to(start, lead).reshape(-1)
         reach = 0.1 * self._length if window is None else _real(window, "window")
         if not reach > 0.0:
             raise ValueError(f"`window` must be positive, got {reach!r}")
-        length, closed = self._length, self._closed
-        if closed:
-            if 2.0 * reach >= length:
-                return closest_parameter_unchecked(spline, flat, None), lead
-            # into the first lap, so that start +- reach cannot overflow
-            start = start % length if scalar else np.mod(start, length)
-        # both ends of every window in one conversion (the kernel wraps a closed curve's)
-        if scalar:
-            low, high = start - reach, start + reach
-            if not closed:
-                low, high = max(low, 0.0), min(high, length)
-            bounds = np.array([[low, high]])
-        else:
-            bounds = np.empty((*lead, 2))
-            bounds[..., 0] = start - reach
-            bounds[..., 1] = start + reach
-            bounds = bounds.reshape(-1, 2)
-            if not closed:
-                np.clip(bounds, 0.0, length, out=bounds)
-        ends = bounds.reshape(-1)
-        _kernels.param_at(self._buffer, ends, True, ends)  # in place: each read before written
-        if closed:  # a window across the seam: its high end one lap on
-            if scalar:
-                u_low, u_high = ends.tolist()
-                if u_high < u_low:
-                    ends[1] = u_high + spline.n_segments
-            else:
-                seam = bounds[:, 1] < bounds[:, 0]
-                if seam.any():
-                    bounds[seam, 1] += spline.n_segments
-        if scalar and flat.shape[0] != 1:  # the one window for every point
-            bounds = np.repeat(bounds, flat.shape[0], axis=0)
-        return closest_parameter_unchecked(spline, flat, bounds), lead
+        if self._closed and 2.0 * reach >= self._length:  # the whole loop
+            return closest_parameter_unchecked(spline, flat, None), None, lead
+        if scalar and queries.ndim == 1:  # a follower's one point: no arrays in or out
+            boxes, level_starts, slack, factor, point = search_arguments(spline, queries)
+            u, d = _kernels.closest_near_one(self._buffer, boxes, level_starts, slack, factor,
+                                             point, reach, one)  # fmt: skip
+            return np.array(u), np.array(d), lead  # 0-d, as lead is ()
+        boxes, level_starts, slack, factor, scaled = search_arguments(spline, flat)
+        found = np.empty((2, flat.shape[0]))  # the windows' starts in; parameters, distances out
+        found[0] = start
+        if flat.shape[0] < 2 * _CLOSEST_CHUNK:  # a follower's point: no thread pool
+            _kernels.closest_near(self._buffer, boxes, level_starts, slack, factor, scaled, reach,
+                                  found)  # fmt: skip
+            return found[0], found[1], lead
+
+        def search(rows: FloatArray, answers: FloatArray) -> int:
+            """The nearest points for ``rows`` (a point, then its window's start)."""
+            chunk = np.empty((2, rows.shape[0]))
+            chunk[0] = rows[:, -1]
+            _kernels.closest_near(self._buffer, boxes, level_starts, slack, factor,
+                                  np.ascontiguousarray(rows[:, :-1]), reach, chunk)  # fmt: skip
+            answers[:] = chunk.T
+            return -1
+
+        # each row carries its point and its window's start, so rows can be split among threads
+        rows = np.concatenate([scaled, found[0][:, np.newaxis]], axis=1)
+        answers = np.empty((flat.shape[0], 2))
+        _threads.in_parallel(search, rows, answers, _CLOSEST_CHUNK)
+        return answers[:, 0].copy(), answers[:, 1].copy(), lead
 
     @overload
     def sample_by_distance(

@@ -16,6 +16,7 @@ import numpy.typing as npt
 from numpy.polynomial import chebyshev
 
 from hermite import _table_layout as layout
+from hermite._closest_reference import closest_in_ranges
 from hermite._quadrature import (
     CC_CUMULATIVE,
     CC_NODES,
@@ -38,6 +39,8 @@ __all__ = [
     "bucket_starts",
     "build_certified",
     "chord_nodes",
+    "closest_near",
+    "closest_near_one",
     "distance_at",
     "param_at",
     "rough_lengths",
@@ -293,3 +296,32 @@ def distance_at(buffer: FloatArray, u: FloatArray, out: FloatArray) -> int:
         fraction = np.where(span > 0.0, (x - start) / np.where(span > 0, span, 1.0), 0.0)
         out[:] = s_nodes[j] + fraction * (s_nodes[j + 1] - s_nodes[j])
     return -1
+
+
+def closest_near(buffer: FloatArray, boxes: FloatArray, level_starts: npt.NDArray[np.int64],
+                 slack: float, factor: float, points: FloatArray, reach: float,
+                 out: FloatArray) -> int:  # fmt: skip
+    """Nearest point within ``reach`` of each ``out[0]`` (see the kernel): ``out`` (2, m); -1."""
+    length, closed = float(buffer[layout.LENGTH]), bool(buffer[layout.CLOSED])
+    coefficients = unpack(buffer)[0] * factor
+    start = np.mod(out[0], length) if closed else out[0]
+    ranges = np.stack([start - reach, start + reach], axis=1)
+    if not closed:
+        np.clip(ranges, 0.0, length, out=ranges)
+    ends = ranges.reshape(-1)
+    param_at(buffer, ends.copy(), True, ends)
+    if closed:
+        seam = ranges[:, 1] < ranges[:, 0]
+        ranges[seam, 1] += coefficients.shape[0]
+    closest_in_ranges(coefficients, boxes, level_starts, slack, points, ranges, closed, out[0])
+    return distance_at(buffer, out[0], out[1])
+
+
+def closest_near_one(buffer: FloatArray, boxes: FloatArray,
+                     level_starts: npt.NDArray[np.int64], slack: float, factor: float,
+                     point: FloatArray, reach: float,
+                     start: float) -> tuple[float, float]:  # fmt: skip
+    """:func:`closest_near` for one point and its window's start: (parameter, distance)."""
+    out = np.array([[start], [np.nan]])
+    closest_near(buffer, boxes, level_starts, slack, factor, point[np.newaxis], reach, out)
+    return float(out[0, 0]), float(out[1, 0])

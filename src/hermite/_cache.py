@@ -13,7 +13,6 @@ equal copy that shares the owner's read-only arrays but not its cache.
 
 from __future__ import annotations
 
-import contextlib
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Iterator
@@ -51,8 +50,11 @@ class DerivedCache:
         entries = self._entries
         found = entries.get(key)
         if found is not None:  # the per-frame path: one dict lookup, no lock
-            with contextlib.suppress(KeyError):  # evicted just now by another thread
+            # a bare try: contextlib.suppress costs 0.3 us, a tenth of a follower's query
+            try:  # noqa: SIM105
                 entries.move_to_end(key)
+            except KeyError:  # evicted just now by another thread
+                pass
             return cast(T, found)
         with self._lock:  # threads asking at once wait for one build and share its result
             found = entries.get(key)

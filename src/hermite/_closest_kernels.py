@@ -27,7 +27,13 @@ import numpy as np
 from hermite._jit import kernel, readonly_array
 from hermite._validation import FloatArray
 
-__all__ = ["closest_in_ranges", "closest_in_windows", "closest_on_curve", "segment_nearest"]
+__all__ = [
+    "closest_in_ranges",
+    "closest_in_windows",
+    "closest_on_curve",
+    "range_search",
+    "segment_nearest",
+]
 
 _DEGREE = 5  # of g
 _NEWTON_STEPS = 100  # a cap: safeguarded Newton converges in a handful, bisection in ~60
@@ -224,30 +230,36 @@ def closest_in_windows(coefficients: FloatArray, points: FloatArray, windows: Fl
     segment in the window is solved: :func:`closest_in_ranges` gives the same answers with
     pruning, and calls this for windows of one or two segments.
     """
-    n_segments = coefficients.shape[0]
     chain = np.empty((_DEGREE + 1, _DEGREE + 1))
     roots = np.empty((2, _DEGREE + 1))
     for q in range(points.shape[0]):
-        point = points[q]
-        low, high = windows[q, 0], windows[q, 1]
-        best = math.inf
-        best_u = low
-        first = math.floor(low)
-        last = math.ceil(high) - 1
-        if last < first:
-            last = first
-        for lap_segment in range(first, last + 1):
-            t_low = max(low - lap_segment, 0.0)
-            t_high = min(high - lap_segment, 1.0)
-            segment = lap_segment % n_segments if periodic else lap_segment
-            if segment >= n_segments:  # an open curve's window ending at u = n_segments
-                continue
-            squared, t = segment_nearest(coefficients, segment, point, t_low, t_high, chain, roots)
-            if squared < best:
-                best = squared
-                best_u = segment + t
-        out[q] = best_u
+        out[q] = _scan_window(coefficients, points[q], windows[q, 0], windows[q, 1], periodic,
+                              chain, roots)  # fmt: skip
     return -1
+
+
+@kernel(nogil=True)
+def _scan_window(coefficients: FloatArray, point: FloatArray, low: float, high: float,
+                 periodic: bool, chain: FloatArray, roots: FloatArray) -> float:  # fmt: skip
+    """The nearest point's parameter with u in ``[low, high]``, every segment there solved."""
+    n_segments = coefficients.shape[0]
+    best = math.inf
+    best_u = low
+    first = math.floor(low)
+    last = math.ceil(high) - 1
+    if last < first:
+        last = first
+    for lap_segment in range(first, last + 1):
+        t_low = max(low - lap_segment, 0.0)
+        t_high = min(high - lap_segment, 1.0)
+        segment = lap_segment % n_segments if periodic else lap_segment
+        if segment >= n_segments:  # an open curve's window ending at u = n_segments
+            continue
+        squared, t = segment_nearest(coefficients, segment, point, t_low, t_high, chain, roots)
+        if squared < best:
+            best = squared
+            best_u = segment + t
+    return best_u
 
 
 @kernel(
@@ -267,7 +279,6 @@ def closest_in_ranges(coefficients: FloatArray, boxes: FloatArray, level_starts:
     curve); one descent from the lowest node holding both, nearest box first, enters only the
     nodes whose segments overlap a run, and solves a segment once for each run holding it.
     """
-    n_segments = coefficients.shape[0]
     levels = level_starts.shape[0] - 1
     chain = np.empty((_DEGREE + 1, _DEGREE + 1))
     roots = np.empty((2, _DEGREE + 1))
@@ -275,99 +286,110 @@ def closest_in_ranges(coefficients: FloatArray, boxes: FloatArray, level_starts:
     stack_node = np.empty(2 * levels + 2, dtype=np.int64)
     stack_gap = np.empty(2 * levels + 2)  # each node's box distance, computed once
     for q in range(points.shape[0]):
-        point = points[q]
-        low, high = windows[q, 0], windows[q, 1]
-        first = math.floor(low)
-        last = math.ceil(high) - 1
-        if last < first:
-            last = first
-        if last - first < 2:  # one or two segments: nothing to prune, the plain scan
-            closest_in_windows(coefficients, points[q : q + 1], windows[q : q + 1], periodic,
-                               out[q : q + 1])  # fmt: skip
-            continue
-        lap_first, lap_last = (first // n_segments, last // n_segments) if periodic else (0, 0)
-        if lap_last - lap_first > 1:  # more than one lap: outside the contract, but answered
-            closest_in_windows(coefficients, points[q : q + 1], windows[q : q + 1], periodic,
-                               out[q : q + 1])  # fmt: skip
-            continue
-        # the window as runs of segment numbers: one on each lap it touches
-        base_0 = lap_first * n_segments
-        first_0 = max(first - base_0, 0)
-        last_0 = min(last - base_0, n_segments - 1)
-        base_1 = base_0 + n_segments
-        first_1 = 0
-        last_1 = last - base_1 if lap_last > lap_first else -1
-        if first_0 > last_0:  # an open curve's window at its very end
-            first_0, last_0 = n_segments, -1
-        span_first = min(first_0, first_1) if last_1 >= 0 else first_0
-        span_last = max(last_0, last_1)
-        if span_first > span_last:
-            out[q] = low
-            continue
-        best = math.inf
-        best_u = low
-        best_lap = first - 1  # the window's position of the best segment: ties go to the lowest
-        above = math.inf
-        # start at the lowest node holding every segment of the runs
-        level = 0
-        while level < levels - 1 and (span_first >> level) != (span_last >> level):
-            level += 1
-        node = span_first >> level
-        stack_level[0] = level
-        stack_node[0] = node
-        stack_gap[0] = _box_gap(boxes, level_starts[level] + node, point)
-        top = 1
-        while top > 0:
-            top -= 1
-            if stack_gap[top] > above:
-                continue
-            level = stack_level[top]
-            node = stack_node[top]
-            if level == 0:
-                for run in range(2):
-                    if run == 0 and first_0 <= node <= last_0:
-                        lap_segment = node + base_0
-                    elif run == 1 and first_1 <= node <= last_1:
-                        lap_segment = node + base_1
-                    else:
-                        continue
-                    t_low = max(low - lap_segment, 0.0)
-                    t_high = min(high - lap_segment, 1.0)
-                    squared, t = segment_nearest(coefficients, node, point, t_low, t_high,
-                                                 chain, roots)  # fmt: skip
-                    if squared < best or (squared == best and lap_segment < best_lap):
-                        best = squared
-                        best_u = node + t
-                        best_lap = lap_segment
-                        # boxes beyond this cannot hold a point as near, even by rounding
-                        reach = math.sqrt(best) * (1.0 + _RELATIVE_SLACK) + slack
-                        above = reach * reach
-                continue
-            below = level_starts[level - 1]
-            width = level_starts[level] - below
-            shift = level - 1
-            # the children 2 node and 2 node + 1 that exist and overlap a run
-            child = 2 * node
-            lo, hi = child << shift, ((child + 1) << shift) - 1
-            first_in = child < width and (
-                (hi >= first_0 and lo <= last_0) or (hi >= first_1 and lo <= last_1)
-            )
-            lo, hi = (child + 1) << shift, ((child + 2) << shift) - 1
-            second_in = child + 1 < width and (
-                (hi >= first_0 and lo <= last_0) or (hi >= first_1 and lo <= last_1)
-            )
-            gap_first = _box_gap(boxes, below + child, point) if first_in else 0.0
-            gap_second = _box_gap(boxes, below + child + 1, point) if second_in else 0.0
-            # push the farther first, so that the nearer is searched first
-            if first_in and second_in and gap_second < gap_first:
-                stack_level[top], stack_node[top], stack_gap[top] = shift, child, gap_first
-                top += 1
-                first_in = False
-            if second_in:
-                stack_level[top], stack_node[top], stack_gap[top] = shift, child + 1, gap_second
-                top += 1
-            if first_in:
-                stack_level[top], stack_node[top], stack_gap[top] = shift, child, gap_first
-                top += 1
-        out[q] = best_u
+        out[q] = range_search(coefficients, boxes, level_starts, slack, points[q], windows[q, 0],
+                              windows[q, 1], periodic, chain, roots, stack_level, stack_node,
+                              stack_gap)  # fmt: skip
     return -1
+
+
+@kernel(nogil=True, inline="always")
+def range_search(coefficients: FloatArray, boxes: FloatArray, level_starts: np.ndarray,
+                 slack: float, point: FloatArray, low: float, high: float, periodic: bool,
+                 chain: FloatArray, roots: FloatArray, stack_level: np.ndarray,
+                 stack_node: np.ndarray, stack_gap: FloatArray) -> float:  # fmt: skip
+    """One query of :func:`closest_in_ranges`: the nearest point's parameter in ``[low, high]``.
+
+    The rest is scratch, so that a caller looping over queries allocates it once: ``chain``
+    (6, 6), ``roots`` (2, 6), and the descent's stack of levels, nodes (int64) and box
+    distances, each of ``2 levels + 2``.
+    """
+    n_segments = coefficients.shape[0]
+    levels = level_starts.shape[0] - 1
+    first = math.floor(low)
+    last = math.ceil(high) - 1
+    if last < first:
+        last = first
+    if last - first < 2:  # one or two segments: nothing to prune, the plain scan
+        return _scan_window(coefficients, point, low, high, periodic, chain, roots)
+    lap_first, lap_last = (first // n_segments, last // n_segments) if periodic else (0, 0)
+    if lap_last - lap_first > 1:  # more than one lap: outside the contract, but answered
+        return _scan_window(coefficients, point, low, high, periodic, chain, roots)
+    # the window as runs of segment numbers: one on each lap it touches
+    base_0 = lap_first * n_segments
+    first_0 = max(first - base_0, 0)
+    last_0 = min(last - base_0, n_segments - 1)
+    base_1 = base_0 + n_segments
+    first_1 = 0
+    last_1 = last - base_1 if lap_last > lap_first else -1
+    if first_0 > last_0:  # an open curve's window at its very end
+        first_0, last_0 = n_segments, -1
+    span_first = min(first_0, first_1) if last_1 >= 0 else first_0
+    span_last = max(last_0, last_1)
+    if span_first > span_last:
+        return low
+    best = math.inf
+    best_u = low
+    best_lap = first - 1  # the window's position of the best segment: ties go to the lowest
+    above = math.inf
+    # start at the lowest node holding every segment of the runs
+    level = 0
+    while level < levels - 1 and (span_first >> level) != (span_last >> level):
+        level += 1
+    node = span_first >> level
+    stack_level[0] = level
+    stack_node[0] = node
+    stack_gap[0] = _box_gap(boxes, level_starts[level] + node, point)
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack_gap[top] > above:
+            continue
+        level = stack_level[top]
+        node = stack_node[top]
+        if level == 0:
+            for run in range(2):
+                if run == 0 and first_0 <= node <= last_0:
+                    lap_segment = node + base_0
+                elif run == 1 and first_1 <= node <= last_1:
+                    lap_segment = node + base_1
+                else:
+                    continue
+                t_low = max(low - lap_segment, 0.0)
+                t_high = min(high - lap_segment, 1.0)
+                squared, t = segment_nearest(coefficients, node, point, t_low, t_high,
+                                             chain, roots)  # fmt: skip
+                if squared < best or (squared == best and lap_segment < best_lap):
+                    best = squared
+                    best_u = node + t
+                    best_lap = lap_segment
+                    # boxes beyond this cannot hold a point as near, even by rounding
+                    reach = math.sqrt(best) * (1.0 + _RELATIVE_SLACK) + slack
+                    above = reach * reach
+            continue
+        below = level_starts[level - 1]
+        width = level_starts[level] - below
+        shift = level - 1
+        # the children 2 node and 2 node + 1 that exist and overlap a run
+        child = 2 * node
+        lo, hi = child << shift, ((child + 1) << shift) - 1
+        first_in = child < width and (
+            (hi >= first_0 and lo <= last_0) or (hi >= first_1 and lo <= last_1)
+        )
+        lo, hi = (child + 1) << shift, ((child + 2) << shift) - 1
+        second_in = child + 1 < width and (
+            (hi >= first_0 and lo <= last_0) or (hi >= first_1 and lo <= last_1)
+        )
+        gap_first = _box_gap(boxes, below + child, point) if first_in else 0.0
+        gap_second = _box_gap(boxes, below + child + 1, point) if second_in else 0.0
+        # push the farther first, so that the nearer is searched first
+        if first_in and second_in and gap_second < gap_first:
+            stack_level[top], stack_node[top], stack_gap[top] = shift, child, gap_first
+            top += 1
+            first_in = False
+        if second_in:
+            stack_level[top], stack_node[top], stack_gap[top] = shift, child + 1, gap_second
+            top += 1
+        if first_in:
+            stack_level[top], stack_node[top], stack_gap[top] = shift, child, gap_first
+            top += 1
+    return best_u

@@ -7,6 +7,7 @@ views of them), so callers never modify their inputs.
 
 from __future__ import annotations
 
+import math
 import numbers
 from typing import Any, Literal, TypeVar
 
@@ -14,6 +15,8 @@ import numpy as np
 import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
+
+_FEW_NUMBERS = 16  # arrays this small are checked for finiteness in Python: faster than NumPy
 
 # The out-of-range vocabulary (the conventions page): queries by distance clamp or refuse;
 # queries by spline parameter may also extrapolate, since only a polynomial continues past its ends.
@@ -89,7 +92,9 @@ def as_float_array(value: object, name: str) -> FloatArray:
     if raw.dtype.kind not in "biuf":
         raise TypeError(f"`{name}` must hold real numbers, got {_describe(raw)}")
     array = np.array(raw, dtype=np.float64, copy=True)
-    if not np.isfinite(array).all():
+    # NumPy's reductions cost microseconds on one point: a few numbers are checked in Python
+    few = array.size <= _FEW_NUMBERS
+    if not (all(map(math.isfinite, array.ravel().tolist())) if few else np.isfinite(array).all()):
         bad = np.argwhere(~np.isfinite(array))[0]
         where = tuple(int(i) for i in bad)
         raise ValueError(

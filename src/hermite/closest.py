@@ -20,7 +20,7 @@ from hermite._deprecation import warn_renamed
 from hermite._validation import FloatArray, as_float_array, read_only
 from hermite.spline import HermiteSpline
 
-__all__ = ["bounding_boxes", "closest_parameter", "closest_parameter_unchecked"]
+__all__ = ["bounding_boxes", "closest_parameter", "closest_parameter_unchecked", "search_arguments"]
 
 _CHUNK_QUERIES = 512  # queries per thread at least: each costs microseconds
 _SAFE_SCALE = 1e150  # squared distances of coordinates beyond this could overflow float64
@@ -156,18 +156,8 @@ def closest_parameter_unchecked(
     >>> closest_parameter_unchecked(line, points, ranges)  # the second kept to u <= 1
     array([0.5, 1. ])
     """
-    boxes, starts, magnitude, slack = _search_data(spline)
-    coefficients = spline.coefficients
-    # power-of-two rescaling is exact, and keeps squared distances within float64
-    if points.size <= _FEW:  # NumPy's reductions cost microseconds on a follower's one point
-        extent = max([magnitude, *map(abs, points.ravel().tolist())])
-    else:
-        extent = max(magnitude, float(np.abs(points).max(initial=0.0)))
-    if extent > _SAFE_SCALE or 0.0 < extent < 1.0 / _SAFE_SCALE:
-        # a power of two near 1 / extent; capped so a subnormal extent cannot overflow it
-        factor = math.ldexp(1.0, min(max(-math.frexp(extent)[1], -1000), 1000))
-        coefficients, points, boxes = coefficients * factor, points * factor, boxes * factor
-        slack *= factor
+    boxes, starts, slack, factor, points = search_arguments(spline, points)
+    coefficients = spline.coefficients if factor == 1.0 else spline.coefficients * factor
     out = np.empty(points.shape[0])
     one_chunk = points.shape[0] < 2 * _CHUNK_QUERIES  # a follower's point: no thread pool
     if ranges is None and one_chunk:
@@ -194,6 +184,39 @@ def closest_parameter_unchecked(
         np.ascontiguousarray(np.concatenate([points, ranges], axis=1)), out, _CHUNK_QUERIES,
     )  # fmt: skip
     return out
+
+
+def search_arguments(
+    spline: HermiteSpline, points: FloatArray
+) -> tuple[FloatArray, np.ndarray, float, float, FloatArray]:
+    """What the search kernels take for ``points`` (checked, shape ``(m, dim)``) on ``spline``.
+
+    Returns the box hierarchy (boxes and level starts), the pruning slack, a scale factor and
+    the points. Where coordinates are so large (or small) that squared distances could
+    overflow (or underflow), the factor is a power of two that brings them near 1, and the
+    boxes, slack and points come scaled by it (the spline's coefficients are to be scaled by
+    it too); otherwise it is 1. Scaling by a power of two is exact, so the parameters found
+    are the unscaled ones.
+
+    Examples
+    --------
+    >>> from hermite import catmull_rom
+    >>> line = catmull_rom([[0.0, 0.0], [1e200, 0.0]])
+    >>> _, _, _, factor, points = search_arguments(line, np.array([[5e199, 1.0]]))
+    >>> factor, points
+    (6.668014432879854e-201, array([[3.33400722e-001, 6.66801443e-201]]))
+    """
+    boxes, level_starts, magnitude, slack = _search_data(spline)
+    # power-of-two rescaling is exact, and keeps squared distances within float64
+    if points.size <= _FEW:  # NumPy's reductions cost microseconds on a follower's one point
+        extent = max([magnitude, *map(abs, points.ravel().tolist())])
+    else:
+        extent = max(magnitude, float(np.abs(points).max(initial=0.0)))
+    if not (extent > _SAFE_SCALE or 0.0 < extent < 1.0 / _SAFE_SCALE):
+        return boxes, level_starts, slack, 1.0, points
+    # a power of two near 1 / extent; capped so a subnormal extent cannot overflow it
+    factor = math.ldexp(1.0, min(max(-math.frexp(extent)[1], -1000), 1000))
+    return boxes * factor, level_starts, slack * factor, factor, points * factor
 
 
 def _check_ranges(
