@@ -1,12 +1,69 @@
-"""Cubic Bezier segments as Hermite data: the checks and the conversion behind ``from_bezier``."""
+"""A spline's Hermite data and its other forms: Bezier control points and scipy's ``PPoly``.
+
+The checks and conversions behind ``HermiteSpline.from_bezier``, ``to_bezier`` and
+``to_ppoly``, and the segment helpers the spline builds its coefficients with.
+"""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Literal
+
 import numpy as np
 
-from hermite._validation import FloatArray
+from hermite._validation import FloatArray, read_only
 
-__all__ = ["hermite_from_bezier"]
+if TYPE_CHECKING:
+    from scipy.interpolate import PPoly
+
+__all__ = [
+    "bezier_from_hermite",
+    "hermite_from_bezier",
+    "last_knot",
+    "ppoly_from_coefficients",
+    "segment_end_points",
+]
+
+
+def segment_end_points(points: FloatArray, closed: bool) -> tuple[FloatArray, FloatArray]:
+    """First and last point of every segment, each of shape (n_segments, dim)."""
+    if closed:
+        return points, np.roll(points, -1, axis=0)
+    return points[:-1], points[1:]
+
+
+def last_knot(points: FloatArray, segment_tangents: FloatArray, closed: bool) -> FloatArray:
+    """The point and incoming tangent (2, dim) at the end of the last segment.
+
+    Evaluation returns them exactly there instead of the rounded power-basis sums, so a zero
+    end tangent gives a zero derivative (the start of every segment is exact already).
+    """
+    end_point = points[0] if closed else points[-1]
+    return read_only(np.stack([end_point, segment_tangents[-1, 1]]))
+
+
+def bezier_from_hermite(
+    points: FloatArray, segment_tangents: FloatArray, closed: bool
+) -> FloatArray:
+    """Control points ``[P0, P0 + T0 / 3, P1 - T1 / 3, P1]`` per segment, (n_segments, 4, dim)."""
+    start, end = segment_end_points(points, closed)
+    out, incoming = segment_tangents[:, 0], segment_tangents[:, 1]
+    return np.stack([start, start + out / 3.0, end - incoming / 3.0, end], axis=1)
+
+
+def ppoly_from_coefficients(
+    coefficients: FloatArray, extrapolate: bool | Literal["periodic"]
+) -> PPoly:
+    """A scipy ``PPoly`` over breakpoints ``0..n_segments`` of power-basis ``coefficients``.
+
+    A 1-D curve gives a scalar-valued ``PPoly``, so that its ``roots()`` and ``solve()`` work.
+    """
+    from scipy.interpolate import PPoly  # scipy's interpolate module takes a while to import
+
+    breakpoints = np.arange(coefficients.shape[0] + 1, dtype=np.float64)
+    descending = np.ascontiguousarray(coefficients[:, ::-1].transpose(1, 0, 2))
+    if coefficients.shape[2] == 1:
+        descending = np.ascontiguousarray(descending[..., 0])
+    return PPoly(descending, breakpoints, extrapolate=extrapolate)
 
 
 def hermite_from_bezier(control: FloatArray, closed: bool) -> tuple[FloatArray, FloatArray]:

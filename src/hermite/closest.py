@@ -203,8 +203,11 @@ def search_arguments(
     >>> from hermite import catmull_rom
     >>> line = catmull_rom([[0.0, 0.0], [1e200, 0.0]])
     >>> _, _, _, factor, points = search_arguments(line, np.array([[5e199, 1.0]]))
-    >>> factor, points
-    (6.668014432879854e-201, array([[3.33400722e-001, 6.66801443e-201]]))
+    >>> math.frexp(factor)[0], bool(0.1 < points[0, 0] < 1.0)  # a power of two; now near 1
+    (0.5, True)
+    >>> small = catmull_rom([[0.0, 0.0], [4.0, 0.0]])
+    >>> search_arguments(small, np.array([[5.0, 1.0]]))[3]  # ordinary coordinates: no scaling
+    1.0
     """
     boxes, level_starts, magnitude, slack = _search_data(spline)
     # power-of-two rescaling is exact, and keeps squared distances within float64

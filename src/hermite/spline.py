@@ -24,7 +24,13 @@ import numpy.typing as npt
 
 from hermite import _spline_kernels
 from hermite._attributes import ReadOnly
-from hermite._bezier import hermite_from_bezier
+from hermite._bezier import (
+    bezier_from_hermite,
+    hermite_from_bezier,
+    last_knot,
+    ppoly_from_coefficients,
+    segment_end_points,
+)
 from hermite._cache import DerivedCache, twin
 from hermite._deprecation import (
     DEFAULT_OUT_OF_RANGE,
@@ -51,13 +57,6 @@ __all__ = ["HermiteSpline"]
 T = TypeVar("T")
 
 
-def _segment_end_points(points: FloatArray, closed: bool) -> tuple[FloatArray, FloatArray]:
-    """First and last point of every segment, each of shape (n_segments, dim)."""
-    if closed:
-        return points, np.roll(points, -1, axis=0)
-    return points[:-1], points[1:]
-
-
 def _power_coefficients(
     starts: FloatArray, segment_tangents: FloatArray, ends: FloatArray
 ) -> FloatArray:
@@ -72,16 +71,6 @@ def _power_coefficients(
             f"(largest magnitude {np.abs(geometry).max():.3g}); scale the curve down"
         )
     return coefficients
-
-
-def _last_knot(points: FloatArray, segment_tangents: FloatArray, closed: bool) -> FloatArray:
-    """The point and incoming tangent (2, dim) at the end of the last segment.
-
-    Evaluation returns them exactly there instead of the rounded power-basis sums, so a zero
-    end tangent gives a zero derivative (the start of every segment is exact already).
-    """
-    end_point = points[0] if closed else points[-1]
-    return read_only(np.stack([end_point, segment_tangents[-1, 1]]))
 
 
 class HermiteSpline:
@@ -161,14 +150,14 @@ class HermiteSpline:
                 f"{(n_segments, 2, dim)} (two per segment) for {n} points of dimension {dim}"
                 f"{' on a closed spline' if closed else ''}, got shape {slopes.shape}"
             )
-        starts, ends = _segment_end_points(knots, closed)
+        starts, ends = segment_end_points(knots, closed)
         coefficients = _power_coefficients(starts, segment_tangents, ends)
         self._points = read_only(knots)
         self._segment_tangents = read_only(np.ascontiguousarray(segment_tangents))
         self._coefficients = read_only(np.ascontiguousarray(coefficients))
         self._closed = bool(closed)
         self._out_of_range = mode
-        self._end = _last_knot(self._points, self._segment_tangents, self._closed)
+        self._end = last_knot(self._points, self._segment_tangents, self._closed)
         self._memo = DerivedCache()  # values derived by the layers above: see derived()
 
     def with_segments(
@@ -227,7 +216,7 @@ class HermiteSpline:
         spline._points = read_only(knots_all)
         spline._closed = self._closed
         spline._out_of_range = self._out_of_range
-        spline._end = _last_knot(spline._points, spline._segment_tangents, spline._closed)
+        spline._end = last_knot(spline._points, spline._segment_tangents, spline._closed)
         spline._memo = DerivedCache()
         return spline
 
@@ -425,9 +414,7 @@ class HermiteSpline:
         >>> spline.to_bezier()[0, :, 0]
         array([0., 1., 2., 3.])
         """
-        start, end = _segment_end_points(self._points, self._closed)
-        out, incoming = self._segment_tangents[:, 0], self._segment_tangents[:, 1]
-        return np.stack([start, start + out / 3.0, end - incoming / 3.0, end], axis=1)
+        return bezier_from_hermite(self._points, self._segment_tangents, self._closed)
 
     def to_ppoly(self) -> PPoly:
         """The same curve as a :class:`scipy.interpolate.PPoly` over breakpoints ``0..n_segments``.
@@ -448,16 +435,10 @@ class HermiteSpline:
         >>> spline.to_ppoly()(0.5)
         array([0.5 , 0.25])
         """
-        from scipy.interpolate import PPoly
-
-        breakpoints = np.arange(self.n_segments + 1, dtype=np.float64)
-        descending = np.ascontiguousarray(self._coefficients[:, ::-1].transpose(1, 0, 2))
-        if self.dim == 1:  # a scalar-valued PPoly, so that roots() and solve() work
-            descending = np.ascontiguousarray(descending[..., 0])
         mode: bool | Literal["periodic"] = (
             "periodic" if self._closed else self._out_of_range == "extrapolate"
         )
-        return PPoly(descending, breakpoints, extrapolate=mode)
+        return ppoly_from_coefficients(self._coefficients, mode)
 
     def __repr__(self) -> str:
         option = "" if self._out_of_range == "error" else f", out_of_range={self._out_of_range!r}"
