@@ -23,11 +23,11 @@ LAYERS: list[tuple[str, list[str]]] = [
         "foundations",
         [
             "_validation", "_deprecation", "_attributes", "_cache", "_threads", "_jit",
-            "_quadrature", "_table_layout", "_frame_math", "_kernel_tools",
+            "_quadrature", "_table_layout", "_frame_math", "_kernel_tools", "_pictures",
         ],
     ),
     ("basis", ["basis"]),
-    ("spline", ["_spline_reference", "_spline_kernels", "_bezier", "spline"]),
+    ("spline", ["_spline_reference", "_spline_kernels", "_bezier", "spline", "svg"]),
     (
         "tangents and closest points",
         ["tangents", "_closest_reference", "_closest_kernels", "closest"],
@@ -43,7 +43,7 @@ LAYERS: list[tuple[str, list[str]]] = [
         "orientation",
         [
             "quaternion", "_frames_kernels", "_rmf_kernels", "_frames_reference", "_frame_nodes",
-            "frames", "orientation", "engines",
+            "frames", "orientation", "engines", "gltf",
         ],
     ),
     ("motion and editing", ["follower", "edit"]),
