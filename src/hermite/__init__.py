@@ -6,16 +6,18 @@ checks each import, also those inside functions):
 0. Foundations, private: validation, deprecations, a bounded cache, threads, the numba
    ``kernel`` decorator, shared numeric constants (``_quadrature``), the arc-length table's
    buffer layout (``_table_layout``), frame arithmetic (``_frame_math``) and small kernel
-   helpers (``_kernel_tools``).
+   helpers (``_kernel_tools``), and small SVG pictures for notebooks (``_pictures``).
 1. :mod:`hermite.basis`: the Hermite basis functions and their matrix form.
-2. :mod:`hermite.spline`: :class:`HermiteSpline`, piecewise cubics in any dimension.
+2. :mod:`hermite.spline`: :class:`HermiteSpline`, piecewise cubics in any dimension;
+   :mod:`hermite.svg`: SVG path data in (the ``svg`` extra).
 3. :mod:`hermite.tangents`: Catmull-Rom and Kochanek-Bartels tangent generation;
    :mod:`hermite.closest`: the parameter of the nearest point of a spline.
 4. :mod:`hermite.arclength`: :class:`ArcLengthTable` and :func:`sample_by_distance`.
 5. :mod:`hermite.quaternion`, :mod:`hermite.frames`, :mod:`hermite.orientation` and
    :mod:`hermite.engines`: scalar-first quaternions, orientation frames along 3D paths
    (:class:`FrameTable`), orientation by distance in one call (:func:`orientation_by_distance`),
-   and positions and orientations in the axes of Unity, Godot, glTF and Blender (:func:`to_unity`).
+   positions and orientations in the axes of Unity, Godot, glTF and Blender (:func:`to_unity`);
+   :mod:`hermite.gltf`: baked glTF animation out (the ``gltf`` extra).
 6. :mod:`hermite.follower`: :class:`Follower` and :class:`DistanceProfile`, objects moving
    along paths frame by frame; :mod:`hermite.edit`: :class:`EditablePath`, a Catmull-Rom path
    and its table that edits rebuild only locally.
