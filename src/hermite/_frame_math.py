@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import numpy.typing as npt
 
 from hermite._quadrature import EPS
 from hermite._validation import FloatArray
@@ -36,6 +37,7 @@ __all__ = [
     "first_normal",
     "held_pchip",
     "matrix_quaternions",
+    "node_table",
     "periodic_pchip",
     "perpendicular",
     "rmf_rounding",
@@ -59,6 +61,33 @@ STEP_TWIST, STEP_EXACT, STEP_WIDTH = 0, 1, 2
 # Frame modes as the query kernels number them.
 ROTATION_MINIMIZING, FRENET, UP_VECTOR = 0, 1, 2
 PARALLEL = 1e-9  # |T x up| below this counts as parallel
+
+
+def node_table(
+    distances: FloatArray,
+    positions: FloatArray,
+    tangents: FloatArray,
+    normals: FloatArray,
+    twist: FloatArray,
+    exact: npt.NDArray[np.bool_],
+) -> tuple[FloatArray, FloatArray]:
+    """The node table (k, NODE_WIDTH) and step table (k - 1, STEP_WIDTH) of k frame nodes.
+
+    ``distances`` (k,), ``positions``, ``tangents`` and ``normals`` (k, 3) per node; ``twist``
+    and ``exact`` (k - 1,) per step, laid out in the columns named above.
+    """
+    nodes = np.empty((distances.size, NODE_WIDTH))
+    nodes[:, NODE_DISTANCE] = distances
+    for column, values in (
+        (NODE_POSITION, positions),
+        (NODE_TANGENT, tangents),
+        (NODE_NORMAL, normals),
+    ):
+        nodes[:, column : column + 3] = values
+    steps = np.empty((twist.size, STEP_WIDTH))
+    steps[:, STEP_TWIST] = twist
+    steps[:, STEP_EXACT] = exact
+    return nodes, steps
 
 
 def perpendicular(vector: FloatArray, tangent: FloatArray) -> FloatArray:

@@ -245,17 +245,10 @@ class FrameTable:
             self._table, self._mode, self._up, self._curvature_threshold, tolerance, max_turn,
             self._blend,
         )  # fmt: skip
-        table = np.empty((nodes.distances.size, _frame_math.NODE_WIDTH))
-        table[:, _frame_math.NODE_DISTANCE] = nodes.distances
-        for column, values in (
-            (_frame_math.NODE_POSITION, nodes.positions),
-            (_frame_math.NODE_TANGENT, nodes.tangents),
-            (_frame_math.NODE_NORMAL, nodes.normals),
-        ):
-            table[:, column : column + 3] = values
-        steps = np.empty((nodes.twist.size, _frame_math.STEP_WIDTH))
-        steps[:, _frame_math.STEP_TWIST] = nodes.twist
-        steps[:, _frame_math.STEP_EXACT] = nodes.exact
+        table, steps = _frame_math.node_table(
+            nodes.distances, nodes.positions, nodes.tangents, nodes.normals, nodes.twist,
+            nodes.exact,
+        )  # fmt: skip
         self._nodes, self._steps = read_only(table), read_only(steps)
         self._max_error, self._curvature_threshold = nodes.max_error, nodes.curvature_threshold
         self._holonomy = 0.0
