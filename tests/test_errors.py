@@ -100,6 +100,14 @@ def late_follower() -> Follower:
     return follower
 
 
+def export_gltf(*args, **options):
+    """``hermite.gltf.export_gltf`` to a file no row reaches (the arguments are checked first)."""
+    from hermite.gltf import export_gltf as export
+
+    target = args[1] if len(args) > 1 else Path("never-written.glb")
+    return export(args[0] if args else table3d(), target, *args[2:], **options)
+
+
 # Messages print values as Python numbers (``5.0``, never ``np.float64(5.0)``); some patterns
 # stop before a value that depends on the test curve's length.
 CASES = [
@@ -601,6 +609,98 @@ CASES = [
         + esc("[0.7071067811865475, 0.0, 0.7071067811865475]")
         + "$",
         id="validation-oblique-body-axes-engines",
+    ),
+    # -- gltf.py --------------------------------------------------------------------------------
+    pytest.param(
+        lambda: export_gltf(line2d(), "a.glb", duration=1.0),
+        TypeError,
+        esc("`source` must be an ArcLengthTable, got HermiteSpline") + "$",
+        id="gltf-source-type",
+    ),
+    pytest.param(
+        lambda: export_gltf(table2d(), "a.glb", duration=1.0),
+        ValueError,
+        esc("`source` must measure a 3D spline, got dimension 2") + "$",
+        id="gltf-source-2d",
+    ),
+    pytest.param(
+        lambda: export_gltf(table3d(), 7, duration=1.0),
+        TypeError,
+        esc("`path` must be a str or os.PathLike, got int") + "$",
+        id="gltf-path-type",
+    ),
+    pytest.param(
+        lambda: export_gltf(table3d(), "rail.fbx", duration=1.0),
+        ValueError,
+        esc("`path` must end in .gltf or .glb, got 'rail.fbx'") + "$",
+        id="gltf-path-extension",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=0.0),
+        ValueError,
+        esc("`duration` must be positive, got 0.0") + "$",
+        id="gltf-duration-positive",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1.0, fps=-24),
+        ValueError,
+        esc("`fps` must be positive, got -24.0") + "$",
+        id="gltf-fps-positive",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1.0, fps=24, keyframes=25),
+        ValueError,
+        esc("give `fps` or `keyframes`, not both (got 24 and 25)") + "$",
+        id="gltf-fps-and-keyframes",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1.0, keyframes=25.0),
+        TypeError,
+        esc("`keyframes` must be an integer, got 25.0") + "$",
+        id="gltf-keyframes-type",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1.0, keyframes=1),
+        ValueError,
+        esc("`keyframes` must be in [2, 1000000], got 1") + "$",
+        id="gltf-keyframes-range",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1e6, fps=30),
+        ValueError,
+        esc("`fps` * `duration` must stay below 1000000 keyframes, got 30.0 * 1000000.0") + "$",
+        id="gltf-too-many-keyframes",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1.0, frames=table3d()),
+        TypeError,
+        esc("`frames` must be a FrameTable or None, got ArcLengthTable") + "$",
+        id="gltf-frames-type",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1.0, frames=FrameTable(loop3d())),
+        ValueError,
+        esc("`frames` must be a FrameTable built on `source`") + "$",
+        id="gltf-frames-other-table",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1.0, name=None),
+        TypeError,
+        esc("`name` must be a str, got NoneType") + "$",
+        id="gltf-name-type",
+    ),
+    pytest.param(
+        lambda: export_gltf(duration=1e39, fps=1e-40),
+        ValueError,
+        esc("`duration` must fit in float32 (at most 3.4028234663852886e+38), got 1e+39") + "$",
+        id="gltf-duration-float32",
+    ),
+    pytest.param(
+        lambda: export_gltf(ArcLengthTable(catmull_rom([[0, 0, 0], [1e39, 0, 0]])), duration=1),
+        ValueError,
+        esc("`source` must stay within float32's range (|x| <= 3.4028234663852886e+38), ")
+        + r"reaches 1\.0+1e\+39$",
+        id="gltf-source-float32",
     ),
     # -- basis.py -------------------------------------------------------------------------------
     pytest.param(
