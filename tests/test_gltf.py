@@ -517,7 +517,7 @@ console.log(JSON.stringify(report.issues));
 def npm_folder(tmp_path_factory):
     node, npm = shutil.which("node"), shutil.which("npm")
     if node is None or npm is None:
-        pytest.skip("node and npm are needed to load the files in three.js")
+        pytest.skip("node and npm are needed for the three.js and glTF validator checks")
     folder = tmp_path_factory.mktemp("npm")
     (folder / "package.json").write_text('{"type": "module", "private": true}')
     (folder / "load.mjs").write_text(LOAD_SCRIPT)
@@ -596,3 +596,65 @@ def test_khronos_validator_finds_no_errors_or_warnings(
     # an object's node is an empty, to parent a model to: the validator notes it, no more
     assert infos <= {"NODE_EMPTY"}
     assert ("NODE_EMPTY" in infos) == (body == "object")
+
+
+# -- Blender's glTF importer, when Blender is on the PATH ------------------------------------------
+
+BLENDER_SCRIPT = """
+import json, sys
+import numpy
+numpy.bool = getattr(numpy, "bool", bool)  # Blender 3.4's importer still spells np.bool
+import bpy
+from mathutils import Vector
+file, fps, frames = sys.argv[-3], int(sys.argv[-2]), json.loads(sys.argv[-1])
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+scene.render.fps = fps  # the importer places keys at time * fps
+bpy.ops.import_scene.gltf(filepath=file)
+rider = bpy.data.objects["rail"]
+keys = [point.co[0] for point in bpy.data.actions[0].fcurves[0].keyframe_points]
+poses = []
+for k in frames:
+    scene.frame_set(k)
+    matrix = rider.matrix_world
+    poses.append([list(matrix.translation), list(matrix.to_quaternion())])
+meshes = [[len(m.vertices), len(m.edges), len(m.polygons)] for m in bpy.data.meshes]
+print("RESULT" + json.dumps({"type": rider.type, "keys": [keys[0], keys[-1], len(keys)],
+                             "poses": poses, "meshes": meshes}))
+"""
+
+
+@pytest.mark.parametrize("body", ["camera", "object"])
+def test_blender_imports_the_rail_where_hermite_puts_it(tmp_path, rail, body):
+    """Blender's own importer: locations are hermite's, rotations those of ``to_blender``."""
+    blender = shutil.which("blender")
+    if blender is None:
+        pytest.skip("Blender is not on the PATH")
+    frames = FrameTable(rail, mode="up_vector")
+    written = export_gltf(
+        rail, tmp_path / "rail.glb", duration=12.0, fps=30, frames=frames, body=body, line=True
+    )
+    (tmp_path / "check.py").write_text(BLENDER_SCRIPT)
+    picked = [0, 1, 90, 181, 270, 359, 360]
+    done = subprocess.run(
+        [blender, "-b", "--factory-startup", "--python", str(tmp_path / "check.py"), "--",
+         str(written), "30", json.dumps(picked)],
+        capture_output=True, text=True, timeout=180, check=False,
+    )  # fmt: skip
+    lines = [line for line in done.stdout.splitlines() if line.startswith("RESULT")]
+    if not lines and "No module named 'numpy'" in done.stdout + done.stderr:
+        pytest.skip("Blender's Python has no numpy, which its glTF importer needs")
+    assert lines, done.stdout[-2000:] + done.stderr[-2000:]
+    result = json.loads(lines[0][len("RESULT") :])
+    assert result["type"] == ("CAMERA" if body == "camera" else "EMPTY")
+    assert result["keys"] == [0.0, 360.0, 361]  # keyframe k on frame k
+    assert result["meshes"] == [[361, 360, 0]]  # the line: vertices and edges, no faces
+    distances = np.linspace(0.0, rail.length, 361)[picked]
+    positions, orientations = frames.transform_by_distance(distances)
+    _, expected = hermite.to_blender(positions, orientations, body=body)
+    located = np.array([pose[0] for pose in result["poses"]])
+    turned = np.array([pose[1] for pose in result["poses"]])
+    # Blender keeps float32: each coordinate within float32 rounding of hermite's
+    assert np.abs(located - positions).max() <= 2.0**-24 * np.abs(positions).max()
+    sign = np.sign(np.sum(turned * expected, axis=1, keepdims=True))
+    assert np.abs(turned - sign * expected).max() < ROTATED

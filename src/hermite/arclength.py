@@ -36,6 +36,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hermite import _arclength_build as _build
+from hermite import _pictures
 from hermite import _table_layout as layout
 from hermite._arclength_queries import OUT_OF_RANGE, DistanceQueries, OutOfRange
 from hermite._attributes import ReadOnly
@@ -346,6 +347,22 @@ class ArcLengthTable(DistanceQueries):
             f"ArcLengthTable({self._spline!r}, {kind}, length={self.length!r}, "
             f"n_intervals={self.n_intervals})"
         )
+
+    def _repr_svg_(self) -> str:
+        """The picture a notebook shows: the curve, a dot every 1/12 of its length, numbers."""
+        d = np.linspace(0.0, self._length, _pictures.SAMPLES + 1)
+        kind = f"{self._samples} chords per segment"
+        if self._tolerance is not None:
+            kind = f"certified, tolerance {_pictures.number(self._tolerance)}"
+        arrays = (self._buffer, self._segment_lengths, self._segment_stats)
+        lines = [
+            f"length {_pictures.number(self._length)}", kind, f"intervals {self.n_intervals}",
+            f"bytes {sum(a.nbytes for a in arrays if a is not None)}",
+        ]  # fmt: skip
+        return _pictures.curve_picture(
+            "ArcLengthTable", lines, self.sample_by_distance(d), d, parameter_name="distance",
+            marks=_pictures.distance_marks(self._closed),
+        )  # fmt: skip
 
 
 def sample_by_distance(

@@ -56,7 +56,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from hermite import _frame_math, _frames_kernels, _rmf_kernels
+from hermite import _frame_math, _frames_kernels, _pictures, _rmf_kernels
 from hermite._attributes import ReadOnly
 from hermite._deprecation import keyword_only_options
 from hermite._frame_math import first_normal, signed_angle
@@ -332,6 +332,17 @@ class FrameTable:
     def _size_text(self) -> str:
         rmf = self._mode == "rotation_minimizing"
         return f"pieces={self._bounds.shape[0]}" if rmf else f"nodes={self._nodes.shape[0]}"
+
+    def _repr_svg_(self) -> str:
+        """The picture a notebook shows: the curve, its normals (the body's up), numbers."""
+        d = np.linspace(0.0, self._length, _pictures.SAMPLES + 1)
+        marks = _pictures.distance_marks(self._closed)
+        lines = [f"mode {self._mode}", self._size_text().replace("=", " "),
+                 f"length {_pictures.number(self._length)}"]  # fmt: skip
+        return _pictures.curve_picture(
+            "FrameTable", lines, self._table.sample_by_distance(d), d, parameter_name="distance",
+            marks=marks, arrows=self.frames_by_distance(d[marks])[1],
+        )  # fmt: skip
 
     # -- queries -------------------------------------------------------------------------------
 

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from hermite import _spline_kernels
+from hermite import _pictures, _spline_kernels
 from hermite._attributes import ReadOnly
 from hermite._bezier import (
     bezier_from_hermite,
@@ -121,6 +121,7 @@ class HermiteSpline:
         "_points",
         "_segment_tangents",
     )
+    _repr_svg_ = _pictures.spline_picture  # the picture a notebook shows (hermite._pictures)
 
     @keyword_only_options("closed", "extrapolate")
     def __init__(
