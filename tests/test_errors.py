@@ -668,7 +668,7 @@ CASES = [
     pytest.param(
         lambda: export_gltf(duration=1e6, fps=30),
         ValueError,
-        esc("`fps` * `duration` must stay below 1000000 keyframes, got 30.0 * 1000000.0") + "$",
+        esc("`fps` * `duration` must give at most 1000000 keyframes, got 30.0 * 1000000.0") + "$",
         id="gltf-too-many-keyframes",
     ),
     pytest.param(

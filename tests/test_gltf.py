@@ -413,7 +413,7 @@ def test_inputs_are_not_modified(tmp_path, rail):
         (
             lambda t, p: export_gltf(t, p, duration=1e6, fps=30),
             ValueError,
-            rf"`fps` \* `duration` must stay below {MAX_KEYFRAMES} keyframes",
+            rf"`fps` \* `duration` must give at most {MAX_KEYFRAMES} keyframes",
         ),
         (
             lambda t, p: export_gltf(t, p, duration=1.0, keyframes=1),
@@ -658,3 +658,14 @@ def test_blender_imports_the_rail_where_hermite_puts_it(tmp_path, rail, body):
     assert np.abs(located - positions).max() <= 2.0**-24 * np.abs(positions).max()
     sign = np.sign(np.sum(turned * expected, axis=1, keepdims=True))
     assert np.abs(turned - sign * expected).max() < ROTATED
+
+
+def test_keyframe_limit(tmp_path, rail):
+    """``MAX_KEYFRAMES`` keyframes are allowed, one more is not (by ``fps`` or ``keyframes``)."""
+    steps = MAX_KEYFRAMES - 1
+    with pytest.raises(ValueError, match="`keyframes` must be in"):
+        export_gltf(rail, tmp_path / "m.glb", duration=1.0, keyframes=MAX_KEYFRAMES + 1)
+    with pytest.raises(ValueError, match="must give at most"):
+        export_gltf(rail, tmp_path / "m.glb", duration=1.0, fps=steps + 0.5)
+    document, _ = read(export_gltf(rail, tmp_path / "m.glb", duration=1.0, fps=steps))
+    assert document["accessors"][0]["count"] == MAX_KEYFRAMES

@@ -103,13 +103,14 @@ def _keyframe_count(duration: float, fps: object, keyframes: object) -> int:
             raise ValueError(f"`keyframes` must be in [2, {MAX_KEYFRAMES}], got {count}")
         return count
     rate = 30.0 if fps is None else _positive(fps, "fps")
-    frames = duration * rate
-    if not frames < MAX_KEYFRAMES:  # also catches an overflow to inf
+    steps = duration * rate
+    if not steps <= MAX_KEYFRAMES - 1:  # also catches an overflow to inf
         raise ValueError(
-            f"`fps` * `duration` must stay below {MAX_KEYFRAMES} keyframes, got "
+            f"`fps` * `duration` must give at most {MAX_KEYFRAMES} keyframes, got "
             f"{rate!r} * {duration!r}"
         )
-    return max(2, math.ceil(frames - 1e-9) + 1)
+    # a product within 1e-9 of a whole number is that number: 0.1 s at 30 fps is 3 steps
+    return max(2, math.ceil(steps - 1e-9) + 1)
 
 
 def _frames_for(source: ArcLengthTable, frames: object) -> FrameTable:
@@ -161,7 +162,8 @@ def export_gltf(
         Seconds from the start of the path to its end, positive.
     fps : float, optional
         Keyframes per second, positive: ``ceil(duration * fps) + 1`` keyframes (at least 2),
-        so the spacing is at most ``1 / fps`` (exactly that when ``duration * fps`` is whole).
+        so the spacing is at most ``1 / fps`` (exactly that when ``duration * fps`` is whole;
+        a product within 1e-9 of a whole number counts as whole).
         Default 30 when ``keyframes`` is not given; give one of the two.
     keyframes : int, optional
         The number of keyframes instead, in [2, :data:`MAX_KEYFRAMES`].
@@ -218,11 +220,11 @@ def export_gltf(
     target = _file_path(path)
     seconds = _positive(duration, "duration")
     count = _keyframe_count(seconds, fps, keyframes)
-    table = _frames_for(source, frames)
     kind = cast("Body", check_choice(body, "body", _BODIES))
     with_line = check_flag(line, "line")
     if not isinstance(name, str):
         raise TypeError(f"`name` must be a str, got {type(name).__name__}")
+    table = _frames_for(source, frames)
 
     if seconds > _FLOAT32_MAX:
         raise ValueError(
