@@ -41,6 +41,7 @@ from hermite.basis import derivative_coefficients  # public in hermite.basis, no
 from hermite.car import CarRide
 from hermite.demo import Explainer
 from hermite.edit import EditablePath
+from hermite.svg import from_svg_path
 
 SOURCE = Path(hermite.__file__).resolve().parent
 
@@ -1051,6 +1052,77 @@ CASES = [
         ValueError,
         esc("`control_points` of a closed spline need at least 2 segments"),
         id="bezier-closed-single-segment",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]).to_svg_path(),
+        ValueError,
+        esc(
+            "`spline` must be 2-D for SVG path data (x, y), got a spline of dimension 3; "
+            "keep two of its coordinates first"
+        ),
+        id="bezier-svg-path-of-3d-spline",
+    ),
+    # -- svg.py ---------------------------------------------------------------------------------
+    pytest.param(
+        lambda: from_svg_path("M 0 0 L 1 2 x 3"),
+        ValueError,
+        esc(
+            "`d` is not valid SVG path data at index 12: expected a command letter "
+            "(MLHVCSQTAZ, or lower case), got 'x' (near 'M 0 0 L 1 2 x 3')"
+        ),
+        id="svg-path-data-garbage",
+    ),
+    pytest.param(
+        lambda: from_svg_path("L 1 1"),
+        ValueError,
+        esc("`d` is not valid SVG path data at index 0: path data must begin with a moveto"),
+        id="svg-path-data-without-moveto",
+    ),
+    pytest.param(
+        lambda: from_svg_path("M 0 0 A 1 1 0 2 0 5 5"),
+        ValueError,
+        esc("`d` is not valid SVG path data at index 14: expected a flag (0 or 1) for 'A', "),
+        id="svg-path-data-bad-arc-flag",
+    ),
+    pytest.param(
+        lambda: from_svg_path("M 0 0 L 1 2, L 3 4"),
+        ValueError,
+        esc("`d` is not valid SVG path data at index 13: expected a number after ',' in 'L'"),
+        id="svg-path-data-trailing-comma",
+    ),
+    pytest.param(
+        lambda: from_svg_path("M 0 0 L 1e999 0"),
+        ValueError,
+        esc("`d` is not valid SVG path data at index 8: '1e999' is outside the float64 range"),
+        id="svg-path-data-number-overflow",
+    ),
+    pytest.param(
+        lambda: from_svg_path(b"M 0 0 L 1 1"),
+        TypeError,
+        esc("`d` must be a str of SVG path data, got bytes"),
+        id="svg-path-data-bytes",
+    ),
+    pytest.param(
+        lambda: from_svg_path("M 0 0 L 1 1", arc_tolerance=0.0),
+        ValueError,
+        esc("`arc_tolerance` must be positive, got 0.0"),
+        id="svg-arc-tolerance-zero",
+    ),
+    pytest.param(
+        lambda: from_svg_path("M 0 0 A 1e6 1e6 0 0 1 1e6 1e6", arc_tolerance=1e-12),
+        ValueError,
+        esc("`arc_tolerance` 1e-12 is out of float64's reach for the arc at index 6 of `d`: ")
+        + esc("4096 cubics still deviate from it by "),
+        id="svg-arc-tolerance-unreachable",
+    ),
+    pytest.param(
+        lambda: from_svg_path("M 0 0 C 1e308 0 -1e308 0 0 0"),
+        ValueError,
+        esc(
+            "`d` has a subpath at index 0 that gives no spline: `control_points` are too "
+            "large: the tangents overflow float64 (largest magnitude 1e+308)"
+        ),
+        id="svg-subpath-overflows",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier([[[0.0], [5e307], [-5e307], [0.0]]]),

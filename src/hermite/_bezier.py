@@ -1,7 +1,8 @@
 """A spline's Hermite data and its other forms: Bezier control points and scipy's ``PPoly``.
 
-The checks and conversions behind ``HermiteSpline.from_bezier``, ``to_bezier`` and
-``to_ppoly``, and the segment helpers the spline builds its coefficients with.
+The checks and conversions behind ``HermiteSpline.from_bezier``, ``to_bezier``,
+``to_ppoly`` and ``to_svg_path``, and the segment helpers the spline builds its coefficients
+with.
 """
 
 from __future__ import annotations
@@ -21,7 +22,11 @@ __all__ = [
     "last_knot",
     "ppoly_from_coefficients",
     "segment_end_points",
+    "svg_number",
+    "svg_path_data",
 ]
+
+_POSITIONAL_MAX = 24  # longest exponent-free spelling svg_number prefers to an exponent
 
 
 def segment_end_points(points: FloatArray, closed: bool) -> tuple[FloatArray, FloatArray]:
@@ -101,3 +106,38 @@ def hermite_from_bezier(control: FloatArray, closed: bool) -> tuple[FloatArray, 
     if closed and points.shape[0] < 2:
         raise ValueError("`control_points` of a closed spline need at least 2 segments")
     return points, handles
+
+
+def svg_number(value: float) -> str:
+    """The shortest decimal that parses back to ``value`` exactly, in SVG's number grammar.
+
+    Python's ``repr`` gives the shortest round-tripping digits; an exponent (``1e-05``, which
+    the SVG grammar allows) is spelled out positionally when that takes at most 24 characters,
+    for the tools that read no exponents. A trailing ``.0`` is dropped.
+    """
+    text = repr(float(value))
+    if "e" in text:
+        positional = np.format_float_positional(value, unique=True, trim="-")
+        text = positional if len(positional) <= _POSITIONAL_MAX else text
+    return text[:-2] if text.endswith(".0") else text
+
+
+def svg_path_data(control: FloatArray, closed: bool) -> str:
+    """SVG path data ``M x0 y0 C x1 y1 x2 y2 x3 y3 ... [Z]`` of Bezier segments (n_segments, 4, 2).
+
+    One ``M``, one absolute ``C`` per segment (consecutive segments share their end points),
+    and a final ``Z`` when ``closed``: the last ``C`` already ends at the first point, so the
+    ``Z`` draws nothing and only closes the outline. Every number is exact (:func:`svg_number`).
+    """
+    if control.shape[2] != 2:
+        raise ValueError(
+            f"`spline` must be 2-D for SVG path data (x, y), got a spline of dimension "
+            f"{control.shape[2]}; keep two of its coordinates first"
+        )
+    words = ["M", svg_number(control[0, 0, 0]), svg_number(control[0, 0, 1])]
+    for segment in control:
+        words.append("C")
+        words.extend(svg_number(x) for x in segment[1:].ravel())
+    if closed:
+        words.append("Z")
+    return " ".join(words)

@@ -30,6 +30,7 @@ from hermite._bezier import (
     last_knot,
     ppoly_from_coefficients,
     segment_end_points,
+    svg_path_data,
 )
 from hermite._cache import DerivedCache, twin
 from hermite._deprecation import (
@@ -416,6 +417,19 @@ class HermiteSpline:
         array([0., 1., 2., 3.])
         """
         return bezier_from_hermite(self._points, self._segment_tangents, self._closed)
+
+    def to_svg_path(self) -> str:
+        """SVG path data of this 2-D curve, exact: ``M x y``, a ``C`` per segment, ``Z`` if closed.
+
+        Numbers parse back to the same float64. SVG's y axis points down, so a y-up curve shows
+        mirrored in a vector editor unless flipped first; nothing is flipped here.
+
+        Examples
+        --------
+        >>> HermiteSpline([[0.0, 0.0], [3.0, 0.0]], [[3.0, 3.0], [3.0, -3.0]]).to_svg_path()
+        'M 0 0 C 1 1 2 1 3 0'
+        """
+        return svg_path_data(self.to_bezier(), self._closed)
 
     def to_ppoly(self) -> PPoly:
         """The same curve as a :class:`scipy.interpolate.PPoly` over breakpoints ``0..n_segments``.
