@@ -37,6 +37,7 @@ from hermite import (
     sample_by_distance,
 )
 from hermite import quaternion as quat
+from hermite.accuracy import error_table, fewest_samples, load_curve
 from hermite.basis import derivative_coefficients  # public in hermite.basis, not re-exported
 from hermite.car import CarRide
 from hermite.demo import Explainer
@@ -77,6 +78,24 @@ def without_ffmpeg(call):
 
     with mock.patch.object(FFMpegWriter, "isAvailable", return_value=False):
         return call()
+
+
+@functools.cache
+def _points_files() -> Path:
+    import atexit
+    import shutil
+    import tempfile
+
+    folder = Path(tempfile.mkdtemp(prefix="hermite-test-errors-"))
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    return folder
+
+
+def points_file(name: str, contents: bytes) -> Path:
+    """A file ``name`` holding ``contents``, for hermite.accuracy.load_curve."""
+    path = _points_files() / name
+    path.write_bytes(contents)
+    return path
 
 
 def esc(text: str) -> str:
@@ -1509,6 +1528,105 @@ CASES = [
             "'velocity vectors', 'table samples'), got 'grid'"
         ),
         id="demo-unknown-layer",
+    ),
+    pytest.param(
+        lambda: error_table(line2d(), [2], queries=2.0),
+        TypeError,
+        esc("`queries` must be an integer, got 2.0"),
+        id="accuracy-queries-not-an-integer",
+    ),
+    pytest.param(
+        lambda: fewest_samples(line2d(), 1e-6, max_samples=0),
+        ValueError,
+        esc("`max_samples` must lie in [1, 1000000], got 0"),
+        id="accuracy-max-samples-out-of-range",
+    ),
+    pytest.param(
+        lambda: error_table(line2d(), [2], tolerances=[1e-3, 0.5]),
+        ValueError,
+        esc("`tolerances` must be reals in [1e-14, 0.1], got 0.5"),
+        id="accuracy-tolerances-out-of-range",
+    ),
+    pytest.param(
+        lambda: error_table(catmull_rom([[1.0, 2.0], [1.0, 2.0]]), [2]),
+        ValueError,
+        esc("`spline` has length zero: its points all coincide"),
+        id="accuracy-zero-length",
+    ),
+    pytest.param(
+        lambda: fewest_samples(catmull_rom(RING, closed=True), 1e-9, queries=11, max_samples=4),
+        ValueError,
+        r"`tolerance` 1e-09 needs more than `max_samples` = 4 samples per segment on this curve "
+        r"\(there the max distance error is .*, .* of the length\): a certified table meets it",
+        id="accuracy-tolerance-out-of-reach",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("binary.csv", b"\x00\xff")),
+        ValueError,
+        r"`path` '.*binary.csv': not UTF-8 text \(byte 1: invalid start byte\)",
+        id="accuracy-not-text",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("one.csv", b"x,y\n1,2\n")),
+        ValueError,
+        r"`path` '.*one.csv': 1 point, at least 2 are needed",
+        id="accuracy-one-point",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("ragged.csv", b"0,0\n1,1,1\n")),
+        ValueError,
+        r"`path` '.*ragged.csv', line 2: 3 coordinates, but the points before have 2",
+        id="accuracy-ragged-row",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("inf.csv", b"0,0\n1,inf\n")),
+        ValueError,
+        r"`path` '.*inf.csv', line 2: inf is not a finite number",
+        id="accuracy-not-finite",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("word.csv", b"0,0\n1,east\n")),
+        ValueError,
+        r"`path` '.*word.csv', line 2: 'east' is not a number",
+        id="accuracy-not-a-number",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("broken.json", b"[[0, 0],\n")),
+        ValueError,
+        r"`path` '.*broken.json', line 2: not JSON \(Expecting value\)",
+        id="accuracy-not-json",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("keys.json", b'{"points": [], "knots": []}')),
+        ValueError,
+        r"`path` '.*keys.json': the file must hold a list of points or an object with 'points' "
+        r"and optionally 'tangents' and 'closed', got \['knots', 'points'\]",
+        id="accuracy-json-shape",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("flat.json", b'{"points": "0 0 1 1"}')),
+        ValueError,
+        r"`path` '.*flat.json': 'points' must be a list of points, got a string",
+        id="accuracy-json-points-not-a-list",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("null.json", b"[[0, 0], [1, null]]")),
+        ValueError,
+        r"`path` '.*null.json', points\[1\]: a point must be a list of numbers, got \[1, null\]",
+        id="accuracy-json-not-a-point",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("closed.json", b'{"points": [[0], [1]], "closed": 1}')),
+        ValueError,
+        r"`path` '.*closed.json': 'closed' must be true or false, got 1",
+        id="accuracy-json-closed",
+    ),
+    pytest.param(
+        lambda: load_curve(points_file("t.json", b'{"points": [[0], [1]], "tangents": [[1]]}')),
+        ValueError,
+        r"`path` '.*t.json': 'tangents': `tangents` must have shape \(2, 1\) \(one per point\) "
+        r"or \(1, 2, 1\) \(two per segment\) for 2 points of dimension 1, got shape \(1, 1\)",
+        id="accuracy-json-tangents",
     ),
 ]
 

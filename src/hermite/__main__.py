@@ -1,4 +1,4 @@
-"""``python -m hermite``: the explainer, the car, or a printed path.
+"""``python -m hermite``: the explainer, the car, the samples-versus-error table, or a path.
 
 - ``python -m hermite demo [--port N] [--no-browser] [--save DIR]``: the interactive
   explainer, a web page served on ``127.0.0.1`` (:mod:`hermite.explainer`; a free port unless
@@ -14,10 +14,23 @@
   ``V`` lies in ``SPEED_RANGE`` (0.01 to 10,000 m/s).
 - ``python -m hermite warm-up``: compile every kernel into numba's cache now, with a progress
   bar, so that no later first call pauses (see :func:`hermite.warm_up`).
+- ``python -m hermite error FILE [--alpha A] [--tension T] [--closed] [--end E]
+  [--end-tangents LIST] [--samples LIST] [--certified LIST] [--tolerance T] [--queries N]
+  [--plot OUT]``: how many samples per segment a chord arc-length table needs on the curve
+  through the points in ``FILE`` (CSV, or JSON: a list of points or a saved spline; formats
+  in :mod:`hermite.accuracy`). Prints chord tables of 2 to 1024 samples per segment (or
+  ``--samples``, e.g. ``8,64,512``) and certified tables of tolerance 1e-6 to 1e-12 (or
+  ``--certified``) against the reference, in the curve's units, measured at ``--queries``
+  distances (10001); ``--tolerance T`` adds the fewest samples per segment whose max distance
+  error is at most ``T`` times the length (measured); ``--plot OUT`` saves the log-log plot
+  (PNG, SVG, PDF, ... by its extension; matplotlib). ``--end clamped`` takes its start and
+  end tangents from ``--end-tangents`` (``2 * dim`` numbers). A file that cannot be read or
+  holds no curve stops it with one line naming the file and its line (CSV) or point (JSON).
 - ``python -m hermite`` or ``python -m hermite path``: print points along a Catmull-Rom path.
 
-Drawing with matplotlib (``demo --save`` and ``car``) needs ``pip install 'hermite[demo]'``;
-the explainer page needs nothing beyond hermite's own dependencies.
+Drawing with matplotlib (``demo --save``, ``car`` and ``error --plot``) needs
+``pip install 'hermite[demo]'``; the explainer page needs nothing beyond hermite's own
+dependencies.
 
 Errors never show a traceback: the program prints one line naming the argument and the
 problem, ``python -m hermite car: error: --out: ...``, on standard error, and exits with
@@ -47,7 +60,7 @@ from typing import NoReturn
 
 import numpy as np
 
-from hermite import catmull_rom
+from hermite import HermiteSpline, accuracy, catmull_rom
 from hermite.frames import FrameMode
 
 # Window and MP4 output draw frame by frame in constant memory, so this bounds time: at about
@@ -199,6 +212,132 @@ def save_figures(parser: argparse.ArgumentParser, save: str) -> None:
         print(f"wrote {path}")
 
 
+def _stop(parser: argparse.ArgumentParser, message: str) -> NoReturn:
+    """Exit with status 2 and one line, no usage: the command line was fine, the file is not."""
+    parser.exit(2, f"{parser.prog}: error: {message}\n")
+
+
+def _entries(text: str) -> list[str]:
+    """The entries of a list option: ``"8, 64,512"`` or ``"8 64 512"``."""
+    return text.replace(",", " ").split()
+
+
+def run_error(parser: argparse.ArgumentParser, arguments: argparse.Namespace) -> None:
+    """Print the samples-versus-error table for the curve in ``arguments.file``."""
+    try:
+        samples = [int(entry) for entry in _entries(arguments.samples)]
+    except ValueError:
+        parser.error(
+            f"--samples: must be whole numbers, such as 8,64,512, got {arguments.samples!r}"
+        )
+    if not samples or not all(1 <= k <= 1_000_000 for k in samples):
+        parser.error(f"--samples: each must lie in [1, 1000000], got {arguments.samples!r}")
+    try:
+        certified = [float(entry) for entry in _entries(arguments.certified)]
+    except ValueError:
+        parser.error(
+            f"--certified: must be numbers, such as 1e-6,1e-10, got {arguments.certified!r}"
+        )
+    if not all(1e-14 <= t <= 0.1 for t in certified):
+        parser.error(f"--certified: each must lie in [1e-14, 0.1], got {arguments.certified!r}")
+    tolerance = arguments.tolerance
+    if tolerance is not None and not 1e-11 <= tolerance <= 0.1:
+        parser.error(
+            f"--tolerance: must lie in [1e-11, 0.1] (relative to the length), got {tolerance}"
+        )
+    if not 2 <= arguments.queries <= 1_000_000:
+        parser.error(f"--queries: must lie in [2, 1000000], got {arguments.queries}")
+    if arguments.plot is not None:
+        _check_plot(parser, arguments.plot)
+    end_tangents = None
+    if arguments.end_tangents is not None:
+        try:
+            end_tangents = np.array([float(x) for x in _entries(arguments.end_tangents)])
+        except ValueError:
+            parser.error(f"--end-tangents: must be numbers, got {arguments.end_tangents!r}")
+        end_tangents = end_tangents.reshape(2, -1) if end_tangents.size % 2 == 0 else end_tangents
+    options = {"alpha": arguments.alpha, "tension": arguments.tension, "end": arguments.end}
+    try:
+        curve = accuracy.load_curve(
+            arguments.file, closed=arguments.closed, end_tangents=end_tangents, **options
+        )
+    except OSError as error:
+        _stop(parser, f"cannot read {arguments.file!r}: {error.strerror}")
+    except ValueError as error:
+        message = str(error).removeprefix("`path` ")
+        for name in ("alpha", "tension", "end", "end_tangents"):  # catmull_rom's arguments
+            message = message.replace(f"`{name}`", "--" + name.replace("_", "-"))
+        _stop(parser, message)
+    try:
+        rows = accuracy.error_table(curve, samples, tolerances=certified, queries=arguments.queries)
+        fewest = None if tolerance is None else accuracy.fewest_samples(
+            curve, tolerance, queries=arguments.queries
+        )  # fmt: skip
+    except ValueError as error:  # a curve of length zero
+        _stop(parser, f"{arguments.file!r}: {error}")
+    _print_error_table(arguments.file, curve, rows)
+    if fewest is not None:
+        _print_fewest(tolerance, rows[0].length, fewest)
+    if arguments.plot is not None:
+        _save_plot(parser, arguments.plot, arguments.file, rows)
+
+
+def _print_fewest(tolerance: float, length: float, fewest: int) -> None:
+    """The answer to ``--tolerance``."""
+    below = f", {fewest - 1} does not" if fewest > 1 else ""
+    print(
+        f"--tolerance {tolerance:g}: fewest samples per segment with max distance error <= "
+        f"{tolerance:g} x length = {tolerance * length:.3e}: {fewest} (measured: {fewest} "
+        f"meets it{below})"
+    )
+
+
+def _print_error_table(file: str, curve: HermiteSpline, rows: Sequence[accuracy.ErrorRow]) -> None:
+    shape = "closed" if curve.closed else "open"
+    segments = f"{curve.n_segments} segment{'s' * (curve.n_segments != 1)}"
+    print(f"{file}: {curve.points.shape[0]} points, {segments}, {shape}, "
+          f"{curve.dim}-D; length {rows[0].length:.10g} (certified table at "
+          f"{accuracy.REFERENCE_TOLERANCE:g}, the reference)")  # fmt: skip
+    print("errors in the curve's units, the largest over evenly spread distances; relative ="
+          " max dist err / length; times for information")  # fmt: skip
+    print(accuracy.format_table(rows))
+    order = accuracy.decay_order(rows)
+    if not np.isnan(order):
+        print(f"chord tables: max distance error ~ k^{order:.2f} (fitted over k >= 8)")
+
+
+def _check_plot(parser: argparse.ArgumentParser, plot: str) -> None:
+    """Before any work: matplotlib is there, the format is known, the place can be written."""
+    try:
+        from matplotlib.figure import Figure
+    except ImportError:
+        parser.error("--plot: needs matplotlib: pip install 'hermite[demo]'")
+    formats = Figure().canvas.get_supported_filetypes()
+    suffix = Path(plot).suffix.lower().lstrip(".")
+    if suffix not in formats:
+        parser.error(f"--plot: must end in one of .{', .'.join(sorted(formats))}, got {plot!r}")
+    target = Path(plot)
+    problem = output_problem(target.parent, [target.name])
+    if problem is not None:
+        parser.error(f"--plot: {problem}")
+
+
+def _save_plot(
+    parser: argparse.ArgumentParser, plot: str, file: str, rows: Sequence[accuracy.ErrorRow]
+) -> None:
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(6.6, 4.2), layout="tight")
+    axes = figure.add_subplot()
+    accuracy.draw_error_table(rows, axes)
+    axes.set_title(f"{Path(file).name}: length {rows[0].length:.6g}", fontsize=9)
+    try:
+        figure.savefig(plot, dpi=120)
+    except OSError as error:
+        _fail(parser, f"--plot: writing {plot!r} failed: {error}")
+    print(f"wrote {plot}")
+
+
 def run_car(
     parser: argparse.ArgumentParser, out: str | None, mode: FrameMode, n_frames: int, speed: float
 ) -> None:
@@ -290,6 +429,47 @@ def main(argv: Sequence[str] | None = None) -> None:
         default=15.0,
         help=f"metres per second (default 15, from {SPEED_RANGE[0]:g} to {SPEED_RANGE[1]:g})",
     )
+    error = commands.add_parser(
+        "error",
+        help="samples per segment against arc-length error, for the curve through FILE's points",
+        epilog=_EXIT_STATUS,
+    )
+    error.add_argument(
+        "file",
+        metavar="FILE",
+        help="CSV (one point a line, commas or blanks, optional header, # comments) or .json "
+        '(a list of points, or {"points": ..., "tangents": ..., "closed": ...})',
+    )
+    error.add_argument("--alpha", type=float, default=0.5, help="Catmull-Rom alpha (0.5)")
+    error.add_argument("--tension", type=float, default=0.0, help="Catmull-Rom tension (0)")
+    error.add_argument("--closed", action="store_true", help="a closed loop")
+    error.add_argument("--end", choices=["extrapolate", "natural", "clamped"], default=None)
+    error.add_argument(
+        "--end-tangents", metavar="LIST", help="start and end tangent for --end clamped"
+    )
+    error.add_argument(
+        "--samples",
+        metavar="LIST",
+        default=",".join(map(str, accuracy.DEFAULT_SAMPLES)),
+        help="chord samples per segment to measure (default 2,4,...,1024)",
+    )
+    error.add_argument(
+        "--certified",
+        metavar="LIST",
+        default=",".join(f"{t:g}" for t in accuracy.CERTIFIED_TOLERANCES),
+        help="certified tables to measure, by relative tolerance (default 1e-06,...,1e-12; "
+        "empty for none)",
+    )
+    error.add_argument(
+        "--tolerance",
+        type=float,
+        metavar="T",
+        help="also find the fewest samples per segment with max distance error <= T x length",
+    )
+    error.add_argument(
+        "--queries", type=int, default=10_001, help="distances measured (default 10001)"
+    )
+    error.add_argument("--plot", metavar="OUT", help="save the log-log plot (needs matplotlib)")
     commands.add_parser(
         "warm-up", help="compile every kernel now (numba's cache), with a progress bar"
     )
@@ -306,6 +486,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         if not low <= arguments.speed <= high:
             car.error(f"--speed: must lie in [{low:g}, {high:g}] m/s, got {arguments.speed}")
         run_car(car, arguments.out, arguments.mode, arguments.frames, arguments.speed)
+    elif arguments.command == "error":
+        run_error(error, arguments)
     elif arguments.command == "warm-up":
         run_warm_up()
     else:
