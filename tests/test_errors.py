@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import functools
+import io
 import re
 import traceback
 from collections import Counter
@@ -42,7 +43,7 @@ from hermite.basis import derivative_coefficients  # public in hermite.basis, no
 from hermite.car import CarRide
 from hermite.demo import Explainer
 from hermite.edit import EditablePath
-from hermite.svg import from_svg_path
+from hermite.svg import from_svg_path, read_svg
 
 SOURCE = Path(hermite.__file__).resolve().parent
 
@@ -1142,6 +1143,14 @@ CASES = [
             "large: the tangents overflow float64 (largest magnitude 1e+308)"
         ),
         id="svg-subpath-overflows",
+    ),
+    pytest.param(
+        lambda: read_svg(
+            io.StringIO('<svg xmlns="http://www.w3.org/2000/svg"><path id="p" d="M 0"/></svg>')
+        ),
+        ValueError,
+        esc("`source` has a <path id='p'> that fails: `d` is not valid SVG path data at index 3"),
+        id="svg-file-with-malformed-path",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier([[[0.0], [5e307], [-5e307], [0.0]]]),

@@ -8,6 +8,7 @@ notes F.6.5 and F.6.6) computed here, not against svgelements.
 from __future__ import annotations
 
 import importlib
+import io
 import itertools
 import math
 import re
@@ -20,7 +21,7 @@ from hypothesis import strategies as st
 
 from hermite import ArcLengthTable, HermiteSpline, catmull_rom
 from hermite._bezier import svg_number
-from hermite.svg import from_svg_path, to_svg_path
+from hermite.svg import from_svg_path, read_svg, to_svg_path
 
 # The SVG 1.1 path grammar's number, written from the grammar (not from hermite's source).
 SVG_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
@@ -458,3 +459,57 @@ def test_without_svgelements_the_import_says_what_to_install(monkeypatch):
 def test_writing_needs_no_svgelements(monkeypatch):
     monkeypatch.setitem(sys.modules, "svgelements", None)
     assert catmull_rom([[0.0, 0.0], [1.0, 1.0]]).to_svg_path().startswith("M 0 0 C")
+
+
+# -- whole files --------------------------------------------------------------------------------
+
+
+def test_a_file_s_paths_with_their_transforms_and_units(tmp_path):
+    file = tmp_path / "drawing.svg"
+    file.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" width="4in" height="2in" viewBox="0 0 192 96">'
+        '<g transform="translate(10 20)"><path id="wave" d="M 0 0 L 10 0 L 10 5 Z" '
+        'transform="scale(2 3)"/><rect x="1" y="2" width="3" height="4"/></g>'
+        '<path d="M 5 5 C 6 5 7 6 7 7"/><defs><path id="hidden" d="M 0 0 L 1 1"/></defs></svg>'
+    )
+    wave, plain = read_svg(file)
+    assert (wave.id, plain.id) == ("wave", None)
+    k = 2.0  # 4 inches (384 CSS pixels) over 192 user units
+    (loop,) = wave.splines
+    assert loop.closed
+    expected = [[10 * k, 20 * k], [30 * k, 20 * k], [30 * k, 35 * k]]  # scale, translate, viewBox
+    np.testing.assert_allclose(loop.points, expected, rtol=1e-14)
+    np.testing.assert_allclose(loop.segment_tangents[0], [[20 * k, 0], [20 * k, 0]], rtol=1e-14)
+    (curve,) = plain.splines
+    np.testing.assert_allclose(
+        curve.to_bezier()[0], k * np.array([[5, 5], [6, 5], [7, 6], [7, 7]]), rtol=1e-14
+    )
+
+
+@pytest.mark.parametrize("scale", [0.01, 1.0, 250.0])
+def test_arc_tolerance_holds_in_the_file_s_pixels(scale):
+    text = (
+        f'<svg xmlns="http://www.w3.org/2000/svg"><path transform="scale({scale})" '
+        'd="M 0 0 A 5 3 30 1 1 4 2"/></svg>'
+    )
+    ((_, (spline,)),) = read_svg(io.StringIO(text), arc_tolerance=1e-3)
+    point, theta1, delta = arc_centre(0, 0, 5 * scale, 3 * scale, 30, 1, 1, 4 * scale, 2 * scale)
+    u = np.linspace(0.0, spline.n_segments, 40 * spline.n_segments + 1)
+    assert distance_to_arc(spline(u), point, theta1, delta).max() <= 1e-3
+
+
+def test_a_malformed_path_in_a_file_is_named():
+    text = '<svg xmlns="http://www.w3.org/2000/svg"><path id="bad" d="M 0 0 L 1"/></svg>'
+    with pytest.raises(ValueError, match=re.escape("<path id='bad'> that fails: `d` is not")):
+        read_svg(io.StringIO(text))
+
+
+def test_millimetres_are_svgelements_0_0393701_inch():
+    # CSS: 25.4 mm = 1 in = 96 px; svgelements rounds an mm to 0.0393701 in (5.4e-7 too much)
+    text = (
+        '<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="50mm" '
+        'viewBox="0 0 100 50"><path d="M 0 0 L 10 0"/></svg>'
+    )
+    ((_, (spline,)),) = read_svg(io.StringIO(text))
+    np.testing.assert_allclose(spline.points[1], [10 * 96 / 25.4, 0], rtol=6e-7)
+    np.testing.assert_array_equal(spline.points[1], [10 * 96 * 0.0393701, 0])

@@ -1,6 +1,7 @@
 """SVG path data in: a vector editor's ``<path d="...">`` as 2D Hermite splines (``hermite[svg]``).
 
-:func:`from_svg_path` turns path data into one :class:`~hermite.HermiteSpline` per subpath;
+:func:`from_svg_path` turns path data into one :class:`~hermite.HermiteSpline` per subpath,
+:func:`read_svg` every ``<path>`` of an SVG file, with its transforms and units applied;
 :meth:`HermiteSpline.to_svg_path <hermite.HermiteSpline.to_svg_path>` writes it back (that
 direction needs no extra). Coordinates are SVG user units, with SVG's y axis pointing down:
 flip y (``points * [1, -1]``) for a y-up world, nothing is flipped here.
@@ -23,9 +24,10 @@ small to reach the end point are scaled up, the rotation is taken modulo 360 deg
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections.abc import Sequence
-from typing import Any, NoReturn
+from typing import IO, Any, NamedTuple, NoReturn
 
 import numpy as np
 
@@ -47,7 +49,7 @@ from hermite._validation import (
 )
 from hermite.spline import HermiteSpline
 
-__all__ = ["DEFAULT_ARC_TOLERANCE", "from_svg_path", "to_svg_path"]
+__all__ = ["DEFAULT_ARC_TOLERANCE", "SvgPath", "from_svg_path", "read_svg", "to_svg_path"]
 
 DEFAULT_ARC_TOLERANCE = 1e-6
 """The default ``arc_tolerance`` of :func:`from_svg_path`, in user units (pixels, usually)."""
@@ -370,3 +372,91 @@ def to_svg_path(splines: Sequence[HermiteSpline]) -> str:
     'M 0 0 C 1 0 2 0 3 0 M 0 0 C 1 0 2 0 3 0'
     """
     return " ".join(spline.to_svg_path() for spline in splines)
+
+
+class SvgPath(NamedTuple):
+    """One ``<path>`` element of an SVG file, as :func:`read_svg` returns it."""
+
+    id: str | None
+    """The element's ``id`` attribute, None without one."""
+    splines: list[HermiteSpline]
+    """Its subpaths' splines, in the document's pixels (y down)."""
+
+
+def read_svg(
+    source: str | os.PathLike[str] | IO[str],
+    *,
+    arc_tolerance: float = DEFAULT_ARC_TOLERANCE,
+    out_of_range: SplineOutOfRange = "error",
+) -> list[SvgPath]:
+    """The splines of every ``<path>`` element of an SVG file, transforms and units applied.
+
+    svgelements reads the file and composes each path's transform: its own ``transform``
+    attribute, those of the groups around it and the root's ``viewBox`` scaled to its
+    ``width`` and ``height`` (``in``, ``pt``, ``mm``, ... as CSS pixels, 96 per inch;
+    svgelements counts a millimetre as 0.0393701 inch, 5.4e-7 more than 1 / 25.4). Each path's
+    ``d`` is read by :func:`from_svg_path` and its splines are mapped by that affine
+    transform: the points, and the tangents by its linear part, which maps cubic curves
+    exactly. Shapes other than ``<path>`` (``<rect>``, ``<circle>``, ...) and paths in
+    ``<defs>`` are not read.
+
+    Parameters
+    ----------
+    source : str, path-like or text file object
+        The SVG file.
+    arc_tolerance : float, default 1e-6
+        As for :func:`from_svg_path`, in the document's pixels: each path's arcs are divided
+        for it divided by the largest stretch of the path's transform.
+    out_of_range : {"error", "clamp", "extrapolate"}, default "error"
+        Given to every spline.
+
+    Returns
+    -------
+    list of SvgPath
+        One ``(id, splines)`` per ``<path>``, in document order.
+
+    Raises
+    ------
+    ValueError
+        If a path's ``d`` is malformed (naming the path's ``id`` and the index in its ``d``).
+
+    Examples
+    --------
+    >>> import io
+    >>> from hermite.svg import read_svg
+    >>> text = (
+    ...     '<svg xmlns="http://www.w3.org/2000/svg" width="20" height="10" viewBox="0 0 2 1">'
+    ...     '<g transform="translate(0.5 0)"><path id="edge" d="M 0 0 L 1 0.5"/></g></svg>'
+    ... )
+    >>> (edge,) = read_svg(io.StringIO(text))
+    >>> edge.id, edge.splines[0].points.tolist()
+    ('edge', [[5.0, 0.0], [15.0, 5.0]])
+    """
+    tolerance = as_real(arc_tolerance, "arc_tolerance")
+    found = []
+    for element in svgelements.SVG.parse(source, reify=False).elements():
+        if not isinstance(element, svgelements.Path):
+            continue
+        matrix = element.transform
+        linear = np.array([[matrix.a, matrix.c], [matrix.b, matrix.d]], dtype=np.float64)
+        shift = np.array([matrix.e, matrix.f], dtype=np.float64)
+        stretch = float(np.linalg.norm(linear, 2)) or 1.0
+        d = element.values.get("d") or ""
+        local = tolerance / stretch if tolerance > 0.0 else tolerance  # refused there
+        try:
+            splines = from_svg_path(d, arc_tolerance=local, out_of_range=out_of_range)
+        except ValueError as error:
+            raise ValueError(
+                f"`source` has a <path id={element.id!r}> that fails: {error}"
+            ) from None
+        mapped = [
+            HermiteSpline(
+                s.points @ linear.T + shift,
+                s.segment_tangents @ linear.T,
+                closed=s.closed,
+                out_of_range=s.out_of_range,
+            )
+            for s in splines
+        ]
+        found.append(SvgPath(element.id, mapped))
+    return found
