@@ -1,11 +1,13 @@
 """The explainer's samples slider as a benchmark: chord tables of 2..1024 samples per segment and
-the certified table, against ``scipy.integrate.quad`` ground truth.
+certified tables on the benchmark curve, measured by ``hermite.accuracy.error_table`` (the
+library's ``python -m hermite error``), with ``scipy.integrate.quad`` as an independent check.
 
-Prints, per table: total-length error, maximum distance error |s(param_at(d)) - d| and maximum
-position error |P(param_at(d)) - P(u_true(d))| over random distances, the table's own reported
-``max_error``, build time and per-query time; then the fitted decay order of the chord table's
-errors (close to -2 expected). Saves ``samples_vs_error.png`` beside this file when matplotlib
-is installed.
+Prints, per table, the library's row (length error, maximum distance error
+|s(param_at(d)) - d| and maximum position error |P(param_at(d)) - P(u_true(d))| over 10001
+evenly spread distances against a certified table at 1e-13, the table's own ``max_error``,
+build time and per-query time), and beside it the maximum distance error over random distances
+with ``s`` from quad; then the fitted decay order of the chord tables' errors (close to -2).
+Saves ``samples_vs_error.png`` beside this file when matplotlib is installed.
 
 Usage: ``python benchmarks/samples_vs_error.py [--queries 400]``
 """
@@ -13,7 +15,6 @@ Usage: ``python benchmarks/samples_vs_error.py [--queries 400]``
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 import numpy as np
@@ -21,66 +22,43 @@ import numpy as np
 import hermite
 from _truth import TrueArcLength
 from conftest import benchmark_curve
+from hermite import accuracy
 
 
-def best_time(function, *args, repeat: int = 5) -> float:
-    function(*args)
-    best = np.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function(*args)
-        best = min(best, time.perf_counter() - start)
-    return best
-
-
-def measure(table, truth, distances):
+def quad_distance_error(row, truth, distances) -> float:
+    """max |s(param_at(d)) - d| over ``distances``, with ``s`` by quad."""
+    if row.samples_per_segment is not None:
+        table = hermite.ArcLengthTable(truth.spline, samples_per_segment=row.samples_per_segment)
+    else:
+        table = hermite.ArcLengthTable(truth.spline, tolerance=row.tolerance)
     params = table.param_at(distances)
-    distance_error = max(abs(truth.s(u) - d) for u, d in zip(params, distances, strict=True))
-    true_params = np.array([truth.u_at(d) for d in distances])
-    position_error = float(
-        np.max(np.linalg.norm(truth.spline(params) - truth.spline(true_params), axis=1))
-    )
-    return abs(table.length - truth.length), distance_error, position_error
+    return max(abs(truth.s(u) - d) for u, d in zip(params, distances, strict=True))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--queries", type=int, default=400, help="random distances checked")
+    parser.add_argument("--queries", type=int, default=400, help="random distances for quad")
     args = parser.parse_args()
     curve = benchmark_curve()
+    assert curve == accuracy.load_curve(accuracy.SAMPLE_FILE, alpha=0.0)  # the shipped points
     truth = TrueArcLength(curve)
     distances = np.random.default_rng(3).uniform(0.0, truth.length, args.queries)
-    timing = np.random.default_rng(4).uniform(0.0, truth.length, 100_000)
+    rows = accuracy.error_table(curve, tolerances=(1e-6, 1e-10, 1e-12))
     print(f"curve: {curve!r}, true length {truth.length:.10f} (quad)")
-    header = (
+    print(
         "| table | length error | max distance error | max position error | reported max_error "
-        "| build | per query |"
+        f"| build | per query | max distance error, quad, {args.queries} random d |"
     )
-    print(header)
-    print("|---|---:|---:|---:|---:|---:|---:|")
-    rows = []
-    configs = [("samples", 2**k) for k in range(1, 11)] + [
-        ("tolerance", 1e-6), ("tolerance", 1e-10), ("tolerance", 1e-12),
-    ]  # fmt: skip
-    for kind, value in configs:
-        options = {"samples_per_segment": value} if kind == "samples" else {"tolerance": value}
-        hermite.ArcLengthTable(curve, **options)  # warm-up
-        start = time.perf_counter()
-        table = hermite.ArcLengthTable(curve, **options)
-        build = time.perf_counter() - start
-        per_query = best_time(table.sample_by_distance, timing) / timing.size
-        length_error, distance_error, position_error = measure(table, truth, distances)
-        name = f"chord, {value} per segment" if kind == "samples" else f"certified, {value:g}"
-        rows.append((kind, value, length_error, distance_error, position_error))
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for row in rows:
         print(
-            f"| {name} | {length_error:.3e} | {distance_error:.3e} | {position_error:.3e} "
-            f"| {table.max_error:.3e} | {build * 1e3:.2f} ms | {per_query * 1e9:.1f} ns |"
+            f"| {row.label} | {row.length_error:.3e} | {row.max_distance_error:.3e} "
+            f"| {row.max_position_error:.3e} | {row.max_error:.3e} "
+            f"| {row.build_seconds * 1e3:.2f} ms | {row.query_seconds * 1e9:.1f} ns "
+            f"| {quad_distance_error(row, truth, distances):.3e} |"
         )
-    chord = np.array([r[1:] for r in rows if r[0] == "samples"])
-    fit = chord[chord[:, 0] >= 8]  # past the first few, where the asymptotic order shows
-    for column, label in [(1, "length error"), (2, "max distance error")]:
-        order = np.polyfit(np.log(fit[:, 0]), np.log(fit[:, column]), 1)[0]
-        print(f"decay order of the chord table's {label} (8..1024 samples): {order:.3f}")
+    print(f"decay order of the chord tables' max distance error (8..1024): "
+          f"{accuracy.decay_order(rows):.3f}")  # fmt: skip
     try:
         import matplotlib
 
@@ -90,16 +68,8 @@ def main() -> None:
         print("matplotlib not installed: no plot")
         return
     figure, axes = plt.subplots(figsize=(6, 4))
-    axes.loglog(chord[:, 0], chord[:, 2], "o-", label="chord table: max distance error")
-    axes.loglog(chord[:, 0], chord[:, 1], "s--", label="chord table: length error")
-    for kind, value, _, distance_error, _ in rows:
-        if kind == "tolerance":
-            axes.axhline(max(distance_error, 1e-16), color="gray", lw=0.8, ls=":")
-            axes.annotate(f"certified {value:g}", (2, max(distance_error, 1e-16)), fontsize=7)
-    axes.set_xlabel("samples per segment")
-    axes.set_ylabel("error (distance units)")
+    accuracy.draw_error_table(rows, axes)
     axes.set_title(f"Benchmark curve, length {truth.length:.4f}")
-    axes.legend(fontsize=8)
     figure.tight_layout()
     target = Path(__file__).with_name("samples_vs_error.png")
     figure.savefig(target, dpi=120)
