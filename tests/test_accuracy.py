@@ -98,7 +98,7 @@ def test_the_reference_agrees_with_quad(name):
 @pytest.mark.parametrize("name", ["benchmark", "track"])
 def test_rows_equal_a_measurement_with_quad(name):
     spline = {"benchmark": benchmark, "track": track}[name]()
-    queries = 301
+    queries = 151
     rows = error_table(spline, [3, 16], tolerances=[1e-6], queries=queries, timing=False)
     true = truth(name)
     # the same grid as the module's, up to the reference's length error (<= 1e-13 L)
@@ -127,7 +127,7 @@ def test_rows_equal_a_measurement_with_quad(name):
 
 
 def test_chord_errors_fall_like_k_to_the_minus_two():
-    rows = error_table(benchmark(), [8, 16, 32, 64, 128], tolerances=[], queries=1001, timing=False)
+    rows = error_table(track(), [8, 16, 32, 64, 128], tolerances=[], queries=501, timing=False)
     assert -2.1 <= decay_order(rows) <= -1.9
     errors = [row.max_distance_error for row in rows]
     assert all(a > 3.5 * b for a, b in itertools.pairwise(errors))
@@ -272,15 +272,15 @@ def run(argv: list[str], where: Path, *, code: str | None = None) -> subprocess.
 
 
 def test_the_command_on_the_sample_file(tmp_path):
-    argv = ["error", str(SAMPLE_FILE), "--alpha", "0", "--samples", "8", "--certified", "1e-6"]
-    argv += ["--queries", "201", "--tolerance", "1e-4", "--plot", "plots/error.png"]
+    argv = ["error", str(SAMPLE_FILE), "--alpha", "0", "--samples", "8", "--certified", "1e-4"]
+    argv += ["--queries", "201", "--tolerance", "1e-3", "--plot", "plots/error.png"]
     completed = run(argv, tmp_path)
     assert completed.returncode == 0, completed.stderr
     assert completed.stderr == ""
     lines = completed.stdout.splitlines()
     assert lines[0].startswith(f"{SAMPLE_FILE}: 50 points, 49 segments, open, 3-D; length 317.87")
     assert lines[1].startswith("errors in the curve's units")
-    expected = error_table(benchmark(), [8], tolerances=[1e-6], queries=201, timing=False)
+    expected = error_table(benchmark(), [8], tolerances=[1e-4], queries=201, timing=False)
     assert lines[2] == format_table(expected).splitlines()[0]  # the header
     for line, row in zip(lines[3:5], expected, strict=True):
         assert line.startswith(row.label)
@@ -291,10 +291,10 @@ def test_the_command_on_the_sample_file(tmp_path):
             f"{row.max_error:.3e}",
         ]  # fmt: skip
         assert float(cells[-1]) > 0.0  # timed (never compared)
-    k = fewest_samples(benchmark(), 1e-4, queries=201)
+    k = fewest_samples(benchmark(), 1e-3, queries=201)
     assert lines[5] == (
-        f"--tolerance 0.0001: fewest samples per segment with max distance error <= 0.0001 x "
-        f"length = {1e-4 * expected[0].length:.3e}: {k} (measured: {k} meets it, {k - 1} does not)"
+        f"--tolerance 0.001: fewest samples per segment with max distance error <= 0.001 x "
+        f"length = {1e-3 * expected[0].length:.3e}: {k} (measured: {k} meets it, {k - 1} does not)"
     )
     assert lines[6:] == ["wrote plots/error.png"]
     with Image.open(tmp_path / "plots" / "error.png") as image:

@@ -179,7 +179,7 @@ def error_table(
     --------
     >>> from hermite import catmull_rom
     >>> curve = catmull_rom([[0.0, 0.0], [1.0, 2.0], [3.0, 2.5], [4.0, 0.5]])
-    >>> rows = error_table(curve, [4, 16, 64], tolerances=[1e-8], timing=False)
+    >>> rows = error_table(curve, [4, 16, 64], tolerances=[1e-8], queries=1001, timing=False)
     >>> [row.label for row in rows]
     ['chord, k=4', 'chord, k=16', 'chord, k=64', 'certified, 1e-08']
     >>> errors = [row.max_distance_error for row in rows]
@@ -252,11 +252,11 @@ def fewest_samples(
     --------
     >>> from hermite import catmull_rom
     >>> curve = catmull_rom([[0.0, 0.0], [1.0, 2.0], [3.0, 2.5], [4.0, 0.5]])
-    >>> k = fewest_samples(curve, 1e-4)
+    >>> k = fewest_samples(curve, 1e-4, queries=1001)
     >>> k
     29
     >>> [row.max_distance_error <= 1e-4 * row.length
-    ...  for row in error_table(curve, [k - 1, k], tolerances=[], timing=False)]
+    ...  for row in error_table(curve, [k - 1, k], tolerances=[], queries=1001, timing=False)]
     [False, True]
     """
     target = check_tolerance(tolerance, 1e-11, 0.1)
@@ -297,7 +297,7 @@ def decay_order(rows: Sequence[ErrorRow]) -> float:
     --------
     >>> from hermite import catmull_rom
     >>> curve = catmull_rom([[0.0, 0.0], [1.0, 2.0], [3.0, 2.5], [4.0, 0.5]])
-    >>> rows = error_table(curve, [8, 32, 128], tolerances=[], timing=False)
+    >>> rows = error_table(curve, [8, 32, 128], tolerances=[], queries=1001, timing=False)
     >>> round(decay_order(rows), 1)
     -2.0
     """
