@@ -129,6 +129,20 @@ def export_gltf(*args, **options):
     return export(args[0] if args else table3d(), target, *args[2:], **options)
 
 
+THREE = [[0.0], [1.0], [3.0]]
+
+
+def _ppoly(c, x=(0.0, 1.0, 2.0)):
+    from scipy.interpolate import PPoly
+
+    return PPoly(np.asarray(c, dtype=float), np.asarray(x), extrapolate=False)
+
+
+def keyed():
+    """A 1-D spline through 0, 1, 3 keyed at x = 0, 0.5, 2."""
+    return HermiteSpline(THREE, [[2.0], [2.0], [1.0]], knots=[0.0, 0.5, 2.0])
+
+
 # Messages print values as Python numbers (``5.0``, never ``np.float64(5.0)``); some patterns
 # stop before a value that depends on the test curve's length.
 CASES = [
@@ -481,8 +495,98 @@ CASES = [
     pytest.param(
         lambda: table2d().distance_at([0.5, -0.5], out_of_range="error"),
         ValueError,
-        esc("`u` must lie in [0, 1] for this open spline with out_of_range='error', got -0.5"),
-        id="arclength_queries-distance-at-parameter-outside",
+        esc(
+            "`u` must lie in [0, 1] for this open spline with out_of_range='error' "
+            "(pass out_of_range='clamp' or 'extrapolate' to accept it), got -0.5"
+        ),
+        id="knots-distance-at-parameter-outside",
+    ),
+    pytest.param(
+        lambda: ArcLengthTable(keyed()).distance_at([2.5], out_of_range="error"),
+        ValueError,
+        esc("`u` must lie in [0.0, 2.0] (the knots) for this open spline with out_of_range="),
+        id="knots-distance-at-beyond-the-knots",
+    ),
+    pytest.param(
+        lambda: keyed()(-0.5),
+        ValueError,
+        esc("`u` must lie in [0.0, 2.0] (the knots) for this open spline with out_of_range="),
+        id="knots-spline-call-beyond-the-knots",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(THREE, THREE, knots=[0.0, 1.0]),
+        ValueError,
+        esc("`knots` must have shape (3,) for 3 points, got shape (2,)"),
+        id="knots-wrong-count",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0], [1.0], [1.0]], knots="chordal"),
+        ValueError,
+        esc("`points` 1 and 2 coincide: knots spaced 'chordal' need distinct neighbouring points"),
+        id="knots-spaced-coincident-points",
+    ),
+    pytest.param(
+        lambda: catmull_rom([[0.0], [1.0]], alpha=1.0, knots=[0.0, 1.0]),
+        ValueError,
+        esc("`alpha` spaces knots: give `knots` or `alpha`, got alpha=1.0"),
+        id="tangents-knots-and-alpha",
+    ),
+    pytest.param(
+        lambda: closest_parameter(
+            HermiteSpline(THREE, THREE, knots=[0.0, 1.0, 2.0, 3.0], closed=True), [[0.5]],
+            ranges=[0.0, 3.5],
+        ),
+        ValueError,
+        esc("`ranges` must span at most one lap (3.0) of this closed spline"),
+        id="closest-knotted-ranges-over-a-lap",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_scipy(np.poly1d([1.0, 2.0])),
+        TypeError,
+        esc("`interpolant` must be a scipy.interpolate PPoly or BPoly (CubicHermiteSpline, "),
+        id="bezier-from-scipy-not-a-piecewise-polynomial",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_scipy(_ppoly(np.ones((5, 2)))),
+        ValueError,
+        esc("`interpolant` has degree 4: hermite takes cubics (degree 3 or less)"),
+        id="bezier-from-scipy-degree",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_scipy(_ppoly(np.ones((4, 2, 2, 2)))),
+        ValueError,
+        esc("`interpolant` must be scalar or vector valued along axis 0, got values of shape "),
+        id="bezier-from-scipy-matrix-valued",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_scipy(_ppoly(np.ones((4, 2)), [2.0, 1.0, 0.0])),
+        ValueError,
+        esc("`interpolant` must have increasing breakpoints"),
+        id="bezier-from-scipy-decreasing-breakpoints",
+    ),
+    pytest.param(
+        lambda: HermiteSpline.from_scipy(_ppoly(np.array([[0.0, 0.0]] * 3 + [[0.0, 1.0]]))),
+        ValueError,
+        esc("`interpolant` must be continuous: its pieces meet 1 apart"),
+        id="bezier-from-scipy-not-continuous",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(THREE, THREE, knots=[0.0, 1.0, 1.0]),
+        ValueError,
+        esc("`knots` must be strictly increasing, got knots[1] = 1.0 and knots[2] = 1.0"),
+        id="knots-not-increasing",
+    ),
+    pytest.param(
+        lambda: HermiteSpline(THREE, THREE, knots=[-1.7e308, 1.7e308, 1.79e308]),
+        ValueError,
+        esc("`knots` are too far apart: their differences overflow float64"),
+        id="knots-too-far-apart",
+    ),
+    pytest.param(
+        lambda: keyed().with_segments(THREE, 0, 1, np.zeros((1, 2, 1))),
+        ValueError,
+        esc("`with_segments` edits splines without `knots` only"),
+        id="spline-with-segments-knots",
     ),
     pytest.param(
         lambda: table2d().evenly_spaced(),
@@ -1019,7 +1123,7 @@ CASES = [
             "`points` and `tangents` are too large: the cubic coefficients overflow float64 "
             "(largest magnitude 1e+308); scale the curve down"
         ),
-        id="spline-coefficient-overflow",
+        id="bezier-coefficient-overflow",
     ),
     pytest.param(
         lambda: HermiteSpline.from_bezier(np.zeros((2, 3, 2))),
@@ -1168,7 +1272,7 @@ CASES = [
             "`u` must lie in [0, 1] for this open spline with out_of_range='error' "
             "(pass out_of_range='clamp' or 'extrapolate' to accept it), got 2.0"
         ),
-        id="spline-parameter-beyond-end",
+        id="knots-parameter-beyond-end",
     ),
     pytest.param(
         lambda: HermiteSpline(TWO, [[0.0], [0.0]], out_of_range="extrapolate")(1e200),
@@ -1195,7 +1299,7 @@ CASES = [
         lambda: line2d().with_segments([[0.0, 0.0], [1.0, 0.0]], 0, 2, np.zeros((1, 2, 2))),
         ValueError,
         esc("`first` and `stop` must satisfy 0 <= first <= stop <= 1, got 0 and 2"),
-        id="spline-with-segments-range",
+        id="bezier-with-segments-range",
     ),
     pytest.param(
         lambda: line2d().with_segments([[0.0, 0.0], [1.0, 0.0]], 0, 1, np.zeros((2, 2))),
@@ -1204,7 +1308,7 @@ CASES = [
             "`tangents` must have shape (k, 2, 2) with k = 1 for 2 points of dimension 2, "
             "got shape (2, 2) and points of dimension 2"
         ),
-        id="spline-with-segments-tangents-shape",
+        id="bezier-with-segments-tangents-shape",
     ),
     # -- tangents.py ----------------------------------------------------------------------------
     pytest.param(

@@ -24,6 +24,7 @@ LAYERS: list[tuple[str, list[str]]] = [
         [
             "_validation", "_deprecation", "_attributes", "_cache", "_threads", "_jit",
             "_quadrature", "_table_layout", "_frame_math", "_kernel_tools", "_pictures",
+            "_knots",
         ],
     ),
     ("basis", ["basis"]),

@@ -6,13 +6,16 @@ checks each import, also those inside functions):
 0. Foundations, private: validation, deprecations, a bounded cache, threads, the numba
    ``kernel`` decorator, shared numeric constants (``_quadrature``), the arc-length table's
    buffer layout (``_table_layout``), frame arithmetic (``_frame_math``) and small kernel
-   helpers (``_kernel_tools``), and small SVG pictures for notebooks (``_pictures``).
+   helpers (``_kernel_tools``), small SVG pictures for notebooks (``_pictures``), and a
+   spline's knots, the parameter values of its points (``_knots``).
 1. :mod:`hermite.basis`: the Hermite basis functions and their matrix form.
 2. :mod:`hermite.spline`: :class:`HermiteSpline`, piecewise cubics in any dimension;
    :mod:`hermite.svg`: SVG path data in (the ``svg`` extra).
 3. :mod:`hermite.tangents`: Catmull-Rom and Kochanek-Bartels tangent generation;
    :mod:`hermite.closest`: the parameter of the nearest point of a spline.
-4. :mod:`hermite.arclength`: :class:`ArcLengthTable` and :func:`sample_by_distance`.
+4. :mod:`hermite.arclength`: :class:`ArcLengthTable` and :func:`sample_by_distance`;
+   :mod:`hermite.accuracy`: how a chord table's samples per segment trade against its error
+   (``python -m hermite error FILE``).
 5. :mod:`hermite.quaternion`, :mod:`hermite.frames`, :mod:`hermite.orientation` and
    :mod:`hermite.engines`: scalar-first quaternions, orientation frames along 3D paths
    (:class:`FrameTable`), orientation by distance in one call (:func:`orientation_by_distance`),
@@ -53,7 +56,7 @@ from hermite.follower import DistanceProfile, Follower
 from hermite.frames import FrameTable
 from hermite.orientation import frame_table, orientation_by_distance, transform_by_distance
 from hermite.spline import HermiteSpline
-from hermite.tangents import catmull_rom, kochanek_bartels
+from hermite.tangents import catmull_rom, keyframes, kochanek_bartels
 
 __all__ = [
     "ENGINES",
@@ -72,6 +75,7 @@ __all__ = [
     "godot_basis",
     "hermite_basis",
     "hermite_matrix",
+    "keyframes",
     "kochanek_bartels",
     "orientation_by_distance",
     "quaternion",

@@ -18,11 +18,13 @@ import numpy.typing as npt
 
 from hermite import _arclength_kernels as _kernels
 from hermite import _threads
+from hermite._knots import in_domain, u_from_x, x_from_u
 from hermite._table_layout import unpack
 from hermite._validation import (
     OUT_OF_RANGE,
     FloatArray,
     OutOfRange,
+    SplineOutOfRange,
     as_float_array,
     as_real,
     check_choice,
@@ -100,7 +102,8 @@ class DistanceQueries:
         Returns
         -------
         ndarray, shape (...)
-            Parameters in ``[0, n_segments]``.
+            Parameters in ``[0, n_segments]``, or in the knots' ``[x_0, x_n]`` for a spline
+            with knots.
 
         Examples
         --------
@@ -111,6 +114,12 @@ class DistanceQueries:
         >>> float(ArcLengthTable(line).param_at(1.0))
         0.25
         """
+        u = self._u_at(d, out_of_range)
+        knots = self._spline.knots
+        return u if knots is None else x_from_u(knots, u)
+
+    def _u_at(self, d: npt.ArrayLike, out_of_range: OutOfRange | None = None) -> FloatArray:
+        """:meth:`param_at` in hermite's ``u`` whatever the knots: for the layers above."""
         clamp = self._clamp_for(out_of_range)
         distances = self._distances(d)
         out = np.empty(distances.shape)
@@ -130,7 +139,8 @@ class DistanceQueries:
         Parameters
         ----------
         u : array_like, shape (...)
-            Parameters in ``[0, n_segments]`` (any real value on a closed curve, wrapped).
+            Parameters in ``[0, n_segments]``, or the knots' ``x`` for a spline with knots
+            (any real value on a closed curve, wrapped).
         out_of_range : {"clamp", "error"}, optional
             Override the table's policy for parameters outside an open curve's domain.
 
@@ -149,20 +159,22 @@ class DistanceQueries:
         >>> float(table.distance_at(2.5))  # clamped to the end, as the table's policy says
         3.0
         """
-        clamp = self._clamp_for(out_of_range)
+        mode: SplineOutOfRange = "clamp" if self._clamp_for(out_of_range) else "error"
         params = as_float_array(u, "u")
-        n_segments = self._spline.n_segments
-        if not self._closed and params.size:
-            low, high = float(params.min()), float(params.max())
-            if low < 0.0 or high > n_segments:
-                if not clamp:
-                    raise ValueError(
-                        f"`u` must lie in [0, {n_segments}] for this open spline with "
-                        f"out_of_range='error', got {low if low < 0.0 else high!r}"
-                    )
-                params = np.clip(params, 0.0, float(n_segments))
-        out = np.empty(params.shape)
-        _kernels.distance_at(self._buffer, params.reshape(-1), out.reshape(-1))
+        knots, n = self._spline.knots, self._spline.n_segments
+        if knots is None and not self._closed:
+            params = in_domain(params, 0.0, float(n), mode, f"[0, {n}]")
+        elif knots is not None:  # x: into the knots, then to u
+            low, high = float(knots[0]), float(knots[-1])
+            if not self._closed:
+                params = in_domain(params, low, high, mode, f"[{low!r}, {high!r}] (the knots)")
+            params = u_from_x(knots, params, self._closed)
+        return self._distance_at_u(params)
+
+    def _distance_at_u(self, u: FloatArray) -> FloatArray:
+        """:meth:`distance_at` of finite ``u`` (in [0, n_segments] on an open curve), no knots."""
+        out = np.empty(u.shape)
+        _kernels.distance_at(self._buffer, u.reshape(-1), out.reshape(-1))
         return out
 
     def closest_distance(

@@ -169,8 +169,9 @@ class _NodeBuilder:
         if at_rest.size == 0:
             return
         spline = self._table.spline
-        u = self._table.param_at(d[at_rest])
-        first, second, third = (spline(u, nu=nu) for nu in (1, 2, 3))
+        u = self._table._u_at(d[at_rest])
+        at = u if spline.knots is None else self._table.param_at(d[at_rest])
+        first, second, third = (spline(at, nu=nu) for nu in (1, 2, 3))  # directions alone
         stopped = np.all(first == 0.0, axis=-1) & np.any(second != 0.0, axis=-1)
         along = np.sum(third * tangents[at_rest], axis=-1, keepdims=True)
         across = third - along * tangents[at_rest]
@@ -184,7 +185,7 @@ class _NodeBuilder:
 
     def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
         table = self._table
-        starts = table.distance_at(np.arange(table.spline.n_segments + 0.0))
+        starts = table._distance_at_u(np.arange(table.spline.n_segments + 0.0))
         edges = np.unique(np.concatenate([table.interval_distances, starts, [self._length]]))
         lengths = np.diff(edges)
         # the tangent's turn over each interval, from 8 probes, sets its number of pilot steps

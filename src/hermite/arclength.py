@@ -295,7 +295,7 @@ class ArcLengthTable(DistanceQueries):
         reference = ArcLengthTable(self._spline, tolerance=1e-13)
         views = layout.unpack(self._buffer)
         u_nodes, s_nodes = views.u_nodes, views.s_nodes
-        exact = reference.distance_at(u_nodes)
+        exact = reference._distance_at_u(u_nodes)
         if self._spline.closed:  # distance_at wraps the loop's end back to 0
             exact[-1] = reference.length
         node_error = np.abs(exact - s_nodes)

@@ -17,6 +17,7 @@ import numpy.typing as npt
 from hermite import _closest_kernels as _kernels
 from hermite import _threads
 from hermite._deprecation import warn_renamed
+from hermite._knots import u_from_x, x_from_u
 from hermite._validation import FloatArray, as_float_array, read_only
 from hermite.spline import HermiteSpline
 
@@ -134,7 +135,8 @@ def closest_parameter(
     shape = queries.shape[:-1]
     flat = queries.reshape(-1, spline.dim)
     bounds = None if ranges is None else _check_ranges(ranges, shape, spline)
-    return closest_parameter_unchecked(spline, flat, bounds).reshape(shape)
+    u = closest_parameter_unchecked(spline, flat, bounds).reshape(shape)
+    return u if spline.knots is None else x_from_u(spline.knots, u)
 
 
 def closest_parameter_unchecked(
@@ -239,6 +241,8 @@ def _check_ranges(
     n = spline.n_segments
     if np.any(high < low):
         raise ValueError("`ranges` must have low <= high in every row")
+    if spline.knots is not None:  # ranges of x: as ranges of u
+        low, high = _knotted_ranges(spline.knots, low, high, spline.closed)
     if spline.closed:
         if np.any(high - low > n):
             raise ValueError(f"`ranges` must span at most one lap ({n}) of this closed spline")
@@ -247,3 +251,20 @@ def _check_ranges(
     else:
         low, high = np.clip(low, 0.0, n), np.clip(high, 0.0, n)
     return np.stack([low, high], axis=1)
+
+
+def _knotted_ranges(
+    knots: FloatArray, low: FloatArray, high: FloatArray, closed: bool
+) -> tuple[FloatArray, FloatArray]:
+    """Ranges of the knots' ``x`` as ranges of ``u`` (a closed spline's wrapped round)."""
+    n = knots.shape[0] - 1
+    if not closed:
+        first, last = float(knots[0]), float(knots[-1])
+        return (u_from_x(knots, np.clip(low, first, last), False),
+                u_from_x(knots, np.clip(high, first, last), False))  # fmt: skip
+    period = float(knots[-1] - knots[0])
+    if np.any(high - low > period):
+        raise ValueError(f"`ranges` must span at most one lap ({period!r}) of this closed spline")
+    u_low, u_high = u_from_x(knots, low, True), u_from_x(knots, high, True)
+    u_high = np.where(u_high < u_low, u_high + n, u_high)
+    return u_low, np.where(high - low >= period, u_low + n, u_high)

@@ -476,7 +476,7 @@ class FrameTable:
             )
         angles = np.zeros(flat.shape)
         if self._mode == "rotation_minimizing":
-            params = table.param_at(flat)
+            params = table._u_at(flat)
         if self._closed:
             angles += self._holonomy * flat / self._length
         if self._roll is not None:

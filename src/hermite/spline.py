@@ -27,8 +27,12 @@ from hermite._attributes import ReadOnly
 from hermite._bezier import (
     bezier_from_hermite,
     hermite_from_bezier,
+    hermite_from_ppoly,
     last_knot,
+    power_coefficients,
     ppoly_from_coefficients,
+    replace_segments,
+    scipy_cubic,
     segment_end_points,
     svg_path_data,
 )
@@ -39,6 +43,7 @@ from hermite._deprecation import (
     resolve_out_of_range,
     warn_renamed,
 )
+from hermite._knots import check_knots, evaluate_in_x, in_domain
 from hermite._validation import (
     FloatArray,
     SplineOutOfRange,
@@ -48,7 +53,6 @@ from hermite._validation import (
     check_flag,
     read_only,
 )
-from hermite.basis import HERMITE_MATRIX
 
 if TYPE_CHECKING:
     from scipy.interpolate import PPoly
@@ -58,20 +62,10 @@ __all__ = ["HermiteSpline"]
 T = TypeVar("T")
 
 
-def _power_coefficients(
-    starts: FloatArray, segment_tangents: FloatArray, ends: FloatArray
-) -> FloatArray:
-    """Power-basis coefficients (n_segments, 4, dim) of segments from their Hermite data."""
-    # Hermite geometry per segment: [P0, T0, P1, T1], shape (n_segments, 4, dim).
-    geometry = np.stack([starts, segment_tangents[:, 0], ends, segment_tangents[:, 1]], 1)
-    with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked next
-        coefficients: FloatArray = np.einsum("kj,sjd->skd", HERMITE_MATRIX, geometry)
-    if not np.isfinite(coefficients).all():
-        raise ValueError(
-            "`points` and `tangents` are too large: the cubic coefficients overflow float64 "
-            f"(largest magnitude {np.abs(geometry).max():.3g}); scale the curve down"
-        )
-    return coefficients
+def _same_knots(first: FloatArray | None, second: FloatArray | None) -> bool:
+    if first is None or second is None:
+        return first is second
+    return bool(np.array_equal(first, second))
 
 
 class HermiteSpline:
@@ -117,6 +111,8 @@ class HermiteSpline:
         "_closed",
         "_coefficients",
         "_end",
+        "_given_tangents",
+        "_knots",
         "_memo",
         "_out_of_range",
         "_points",
@@ -130,16 +126,17 @@ class HermiteSpline:
         points: npt.ArrayLike,
         tangents: npt.ArrayLike,
         *,
+        knots: npt.ArrayLike | None = None,
         closed: bool = False,
         out_of_range: SplineOutOfRange = DEFAULT_OUT_OF_RANGE,
         extrapolate: bool | None = None,
     ) -> None:
-        knots = as_points(points, "points")
+        nodes = as_points(points, "points")
         slopes = as_float_array(tangents, "tangents")
         closed = check_flag(closed, "closed")
         # user -> keyword_only_options' wrapper -> here -> resolve -> warn_renamed
         mode = resolve_out_of_range(out_of_range, extrapolate, "HermiteSpline", stacklevel=5)
-        n, dim = knots.shape
+        n, dim = nodes.shape
         n_segments = n if closed else n - 1
         if slopes.shape == (n, dim):
             incoming = np.roll(slopes, -1, axis=0) if closed else slopes[1:]
@@ -152,9 +149,13 @@ class HermiteSpline:
                 f"{(n_segments, 2, dim)} (two per segment) for {n} points of dimension {dim}"
                 f"{' on a closed spline' if closed else ''}, got shape {slopes.shape}"
             )
-        starts, ends = segment_end_points(knots, closed)
-        coefficients = _power_coefficients(starts, segment_tangents, ends)
-        self._points = read_only(knots)
+        self._given_tangents = read_only(np.ascontiguousarray(segment_tangents))
+        self._knots = None if knots is None else check_knots(knots, n, closed)
+        if self._knots is not None:  # inside: tangents with respect to u, dP/dx times widths
+            segment_tangents = segment_tangents * np.diff(self._knots)[:, np.newaxis, np.newaxis]
+        starts, ends = segment_end_points(nodes, closed)
+        coefficients = power_coefficients(starts, segment_tangents, ends)
+        self._points = read_only(nodes)
         self._segment_tangents = read_only(np.ascontiguousarray(segment_tangents))
         self._coefficients = read_only(np.ascontiguousarray(coefficients))
         self._closed = bool(closed)
@@ -187,34 +188,14 @@ class HermiteSpline:
         HermiteSpline
             Equal to the spline built from scratch on ``points`` with these tangents.
         """
-        knots_all = as_points(points, "points")
-        slopes = as_float_array(tangents, "tangents")
-        n, dim = knots_all.shape
-        n_old = self.n_segments
-        if not (isinstance(first, int) and isinstance(stop, int) and 0 <= first <= stop <= n_old):
-            raise ValueError(
-                f"`first` and `stop` must satisfy 0 <= first <= stop <= {n_old}, "
-                f"got {first!r} and {stop!r}"
-            )
-        k = slopes.shape[0] if slopes.ndim == 3 else -1
-        n_segments = n if self._closed else n - 1
-        fits = n_old - (stop - first) + k == n_segments
-        if dim != self.dim or slopes.shape != (k, 2, dim) or not fits:
-            raise ValueError(
-                f"`tangents` must have shape (k, 2, {self.dim}) with k = "
-                f"{n_segments - n_old + stop - first} for {n} points of dimension {self.dim}, "
-                f"got shape {slopes.shape} and points of dimension {dim}"
-            )
-        spline = object.__new__(HermiteSpline)
-        index = np.arange(first, first + k + 1) % n
-        knots = knots_all[index]
-        fresh = _power_coefficients(knots[:-1], slopes, knots[1:])
-        old = self._coefficients
-        spline._coefficients = read_only(np.concatenate([old[:first], fresh, old[stop:]]))
-        segment_tangents = self._segment_tangents
-        spline._segment_tangents = read_only(
-            np.concatenate([segment_tangents[:first], slopes, segment_tangents[stop:]])
+        if self._knots is not None:
+            raise ValueError("`with_segments` edits splines without `knots` only")
+        knots_all, coefficients, segment_tangents = replace_segments(
+            self._coefficients, self._segment_tangents, self._closed, points, first, stop, tangents
         )
+        spline = object.__new__(HermiteSpline)
+        spline._coefficients, spline._knots = read_only(coefficients), None
+        spline._segment_tangents = spline._given_tangents = read_only(segment_tangents)
         spline._points = read_only(knots_all)
         spline._closed = self._closed
         spline._out_of_range = self._out_of_range
@@ -290,12 +271,40 @@ class HermiteSpline:
         except ValueError as error:  # report it against the argument the caller gave
             raise ValueError(f"`control_points` give no valid spline: {error}") from None
 
+    @classmethod
+    def from_scipy(cls, interpolant: object) -> HermiteSpline:
+        """The same curve from a scipy cubic: ``PPoly`` or ``BPoly`` and their subclasses.
+
+        ``CubicHermiteSpline``, ``CubicSpline``, ``Akima1DInterpolator`` and
+        ``PchipInterpolator`` are ``PPoly``; vector-valued ones give a ``dim``-D spline. The
+        breakpoints become the knots, so the spline takes scipy's ``x``; a periodic
+        interpolant gives a closed spline, ``extrapolate=True`` gives
+        ``out_of_range="extrapolate"`` (else ``"error"``, where scipy returns NaN).
+
+        Examples
+        --------
+        >>> from scipy.interpolate import CubicHermiteSpline
+        >>> ramp = CubicHermiteSpline([0.0, 2.0], [0.0, 4.0], [2.0, 2.0])
+        >>> HermiteSpline.from_scipy(ramp)(1.5)
+        array([3.])
+        """
+        x, c, periodic, extrapolate = scipy_cubic(interpolant)
+        points, segment_tangents = hermite_from_ppoly(x, c, periodic)
+        mode: SplineOutOfRange = "extrapolate" if extrapolate else "error"
+        return cls(points, segment_tangents, knots=x, closed=periodic, out_of_range=mode)
+
     # -- properties ----------------------------------------------------------------------------
 
-    points: ReadOnly[FloatArray] = ReadOnly("Read-only knots, shape ``(n, dim)``.")
+    points: ReadOnly[FloatArray] = ReadOnly("Read-only points, shape ``(n, dim)``.")
+
+    knots: ReadOnly[FloatArray | None] = ReadOnly(
+        "Read-only parameter values of the points (plus the period's end if closed), or None."
+    )
 
     segment_tangents: ReadOnly[FloatArray] = ReadOnly(
-        "Read-only outgoing (``[:, 0]``) and incoming (``[:, 1]``) tangents per segment."
+        "Read-only outgoing (``[:, 0]``) and incoming (``[:, 1]``) tangents per segment "
+        "(``dP/dx`` with knots).",
+        slot="_given_tangents",
     )
 
     coefficients: ReadOnly[FloatArray] = ReadOnly(
@@ -369,21 +378,17 @@ class HermiteSpline:
             mode = self._out_of_range
         else:
             mode = self._call_out_of_range(out_of_range, extrapolate)
-        if not self._closed and mode != "extrapolate" and params.size:
-            low, high = float(params.min()), float(params.max())
-            if low < 0.0 or high > self.n_segments:
-                if mode == "error":
-                    bad = low if low < 0.0 else high
-                    raise ValueError(
-                        f"`u` must lie in [0, {self.n_segments}] for this open spline with "
-                        "out_of_range='error' (pass out_of_range='clamp' or 'extrapolate' to "
-                        f"accept it), got {bad!r}"
-                    )
-                np.clip(params, 0.0, float(self.n_segments), out=params)  # our own copy
+        if not self._closed and self._knots is None:
+            n = self.n_segments
+            params = in_domain(params, 0.0, float(n), mode, f"[0, {n}]")
         with np.errstate(over="ignore", invalid="ignore"):  # JIT off: NumPy scalars warn
-            values = _spline_kernels.spline_evaluate(
-                self._coefficients, self._end, params.reshape(-1), order, self._closed
-            )
+            if self._knots is not None:  # x, not u: see hermite._knots
+                values = evaluate_in_x(self._coefficients, self._end, self._knots,
+                                       params.reshape(-1), order, self._closed, mode)  # fmt: skip
+            else:
+                values = _spline_kernels.spline_evaluate(
+                    self._coefficients, self._end, params.reshape(-1), order, self._closed
+                )
         if mode == "extrapolate" and not np.isfinite(values).all():
             raise ValueError(
                 "`u` is too far outside the domain: the extrapolated cubic overflows float64"
@@ -453,13 +458,15 @@ class HermiteSpline:
         mode: bool | Literal["periodic"] = (
             "periodic" if self._closed else self._out_of_range == "extrapolate"
         )
-        return ppoly_from_coefficients(self._coefficients, mode)
+        return ppoly_from_coefficients(self._coefficients, mode, self._knots)
 
     def __repr__(self) -> str:
         option = "" if self._out_of_range == "error" else f", out_of_range={self._out_of_range!r}"
+        k = self._knots
+        knots = "" if k is None else f", knots=[{float(k[0])!r} .. {float(k[-1])!r}]"
         return (
             f"HermiteSpline(n_points={self._points.shape[0]}, dim={self.dim}, "
-            f"n_segments={self.n_segments}, closed={self._closed}{option})"
+            f"n_segments={self.n_segments}, closed={self._closed}{option}{knots})"
         )
 
     # -- value semantics: immutable, so equal data means equal splines -------------------------
@@ -468,7 +475,9 @@ class HermiteSpline:
         # rebuilt through the constructor, options by keyword (no deprecation warning on
         # loading): read-only arrays, a fresh memo
         options: dict[str, Any] = {"closed": self._closed, "out_of_range": self._out_of_range}
-        return functools.partial(HermiteSpline, **options), (self._points, self._segment_tangents)
+        if self._knots is not None:
+            options["knots"] = self._knots
+        return functools.partial(HermiteSpline, **options), (self._points, self._given_tangents)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, HermiteSpline):
@@ -478,7 +487,8 @@ class HermiteSpline:
             and self._out_of_range == other._out_of_range
             and self._points.shape == other._points.shape
             and bool(np.array_equal(self._points, other._points))
-            and bool(np.array_equal(self._segment_tangents, other._segment_tangents))
+            and bool(np.array_equal(self._given_tangents, other._given_tangents))
+            and _same_knots(self._knots, other._knots)
         )
 
     def __hash__(self) -> int:
@@ -489,6 +499,7 @@ class HermiteSpline:
                 self._out_of_range,
                 self._points.shape,
                 (self._points + 0.0).tobytes(),
-                (self._segment_tangents + 0.0).tobytes(),
+                (self._given_tangents + 0.0).tobytes(),
+                None if self._knots is None else (self._knots + 0.0).tobytes(),
             )
         )

@@ -37,6 +37,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hermite._deprecation import DEFAULT_OUT_OF_RANGE, keyword_only_options, resolve_out_of_range
+from hermite._knots import KNOT_SPACINGS, check_knots, spaced_knots
 from hermite._validation import (
     FloatArray,
     SplineOutOfRange,
@@ -50,7 +51,7 @@ from hermite._validation import (
 )
 from hermite.spline import HermiteSpline
 
-__all__ = ["END_CONDITIONS", "catmull_rom", "kochanek_bartels"]
+__all__ = ["END_CONDITIONS", "catmull_rom", "keyframes", "kochanek_bartels"]
 
 END_CONDITIONS = ("extrapolate", "natural", "clamped")
 
@@ -167,6 +168,7 @@ def catmull_rom(
     closed: bool = False,
     end: str | None = None,
     end_tangents: npt.ArrayLike | None = None,
+    knots: npt.ArrayLike | str | None = None,
     out_of_range: SplineOutOfRange = DEFAULT_OUT_OF_RANGE,
     extrapolate: bool | None = None,
 ) -> HermiteSpline:
@@ -187,7 +189,15 @@ def catmull_rom(
     end : {"extrapolate", "natural", "clamped"}, optional
         End condition of an open spline (see the module notes); default ``"extrapolate"``.
     end_tangents : array_like, shape (2, dim), optional
-        Start and end tangents (with respect to ``u``) for ``end="clamped"``, used as given.
+        Start and end tangents (with respect to ``u``, or to ``x`` with ``knots``) for
+        ``end="clamped"``, used as given.
+    knots : array_like of shape (n,) or (n + 1,) when closed, or str, optional
+        Key the spline by a parameter ``x`` of your own: strictly increasing values at the
+        points (time stamps, say; a closed spline's last one ends the period), or the spacing
+        ``"uniform"``, ``"centripetal"`` or ``"chordal"`` (knots from 0, 1 apart or
+        ``|chord| ** 0.5`` or ``|chord|`` apart). The tangents are then the Barry-Goldman
+        ones for these knots, ``dP/dx``, and the spline takes ``x`` (see
+        :class:`HermiteSpline`); ``alpha`` is not used and must be left at its default.
     out_of_range : {"error", "clamp", "extrapolate"}, default "error"
         What the spline does with ``u`` outside its domain, as for :class:`HermiteSpline`
         (unrelated to ``end="extrapolate"``, which shapes the end segments).
@@ -217,6 +227,7 @@ def catmull_rom(
     >>> spline(0.5)
     array([ 0.5  , -0.125])
     """
+    keys = knots
     knots = as_points(points)
     closed = check_flag(closed, "closed")
     # user -> keyword_only_options' wrapper -> here -> resolve -> warn_renamed
@@ -224,6 +235,18 @@ def catmull_rom(
     exponent = check_unit_interval(alpha, "alpha")
     scale = 1.0 - as_real(tension, "tension")
     condition, given = _validate_end(end, end_tangents, closed, knots.shape[1])
+    if keys is not None:
+        if exponent != 0.5:
+            raise ValueError(f"`alpha` spaces knots: give `knots` or `alpha`, got alpha={alpha!r}")
+        x = (
+            spaced_knots(knots, check_choice(keys, "knots", KNOT_SPACINGS), closed)
+            if isinstance(keys, str)
+            else check_knots(keys, knots.shape[0], closed)
+        )
+        widths = np.diff(x)[:, np.newaxis, np.newaxis]
+        tangents = _knotted_tangents(knots, np.diff(x), scale, closed, condition, given)
+        _check_finite_tangents(tangents, "`points`, `knots` and `tension`")
+        return HermiteSpline(knots, tangents / widths, knots=x, closed=closed, out_of_range=mode)
 
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
         tangents = _catmull_rom_tangents(knots, exponent, scale, closed, condition, given)
@@ -231,6 +254,83 @@ def catmull_rom(
         _check_knot_spacing(knots, exponent)
     _check_finite_tangents(tangents, "`points` and `tension`")
     return HermiteSpline(knots, tangents, closed=closed, out_of_range=mode)
+
+
+def keyframes(
+    times: npt.ArrayLike,
+    positions: npt.ArrayLike,
+    *,
+    tension: float = 0.0,
+    closed: bool = False,
+    end: str | None = None,
+    end_tangents: npt.ArrayLike | None = None,
+    out_of_range: SplineOutOfRange = "clamp",
+) -> HermiteSpline:
+    """A path keyed by time: ``path(t)`` is where an animated object is at time ``t``.
+
+    The Catmull-Rom spline through ``positions`` with ``knots=times`` (see
+    :func:`catmull_rom`): it passes through each key at its time, and its derivatives are
+    with respect to time (``path(t, nu=1)`` is the velocity). Outside the keys it holds the
+    first and last position by default (``out_of_range="clamp"``, whose derivatives are those
+    at the nearest key, as everywhere in hermite: an object held there is at rest, so take its
+    velocity as zero outside ``[times[0], times[-1]]``); a looping animation is
+    ``closed=True`` with one more time than positions, the loop's period end.
+
+    Parameters
+    ----------
+    times : array_like, shape (n,) or (n + 1,) when closed
+        Strictly increasing key times.
+    positions : array_like, shape (n, dim)
+        Where the object is at each key.
+    tension, closed, end, end_tangents
+        As for :func:`catmull_rom` (``end_tangents`` are velocities).
+    out_of_range : {"clamp", "error", "extrapolate"}, default "clamp"
+        What the path gives before the first key and after the last.
+
+    Returns
+    -------
+    HermiteSpline
+        With ``knots = times``.
+
+    Examples
+    --------
+    >>> path = keyframes([0.0, 1.0, 3.0], [[0.0, 0.0], [2.0, 0.0], [2.0, 4.0]])
+    >>> path(1.0)  # at the second key's time, at the second key
+    array([2., 0.])
+    >>> path(5.0)  # after the last key: held there
+    array([2., 4.])
+    """
+    return catmull_rom(
+        positions, tension=tension, closed=closed, end=end, end_tangents=end_tangents,
+        knots=times, out_of_range=out_of_range,
+    )  # fmt: skip
+
+
+def _knotted_tangents(
+    points: FloatArray,
+    widths: FloatArray,
+    scale: float,
+    closed: bool,
+    condition: str,
+    given: FloatArray | None,
+) -> FloatArray:
+    """Per-segment tangents in ``u`` (``h_i dP/dx``) of Catmull-Rom on knots ``widths`` apart.
+
+    The Barry-Goldman blend of the module notes with ``dt`` the knot widths; an open spline's
+    phantom intervals repeat its end widths.
+    """
+    arriving, leaving = _neighbour_chords(points, closed)
+    dt_out = widths if closed else np.concatenate([widths, widths[-1:]])
+    dt_in = np.roll(dt_out, 1) if closed else np.concatenate([widths[:1], widths])
+    slope = (
+        (dt_out / dt_in)[:, np.newaxis] * arriving + (dt_in / dt_out)[:, np.newaxis] * leaving
+    ) / (dt_in + dt_out)[:, np.newaxis]
+    outgoing, incoming = scale * slope * dt_out[:, np.newaxis], scale * slope * dt_in[:, np.newaxis]
+    if not closed:
+        if given is not None:  # clamped ends are given in x
+            given = given * np.array([[widths[0]], [widths[-1]]])
+        _apply_end_condition(outgoing, incoming, points, condition, given)
+    return _segment_tangents(outgoing, incoming, closed)
 
 
 def _catmull_rom_tangents(
