@@ -520,6 +520,18 @@ CASES = [
         id="knots-wrong-count",
     ),
     pytest.param(
+        lambda: EditablePath([[0.0], [1.0], [3.0]]).insert(1, [0.5], knot=0.5),
+        ValueError,
+        esc("`knot` is the new point's knot on a path keyed by explicit knots, and only there"),
+        id="edit-knot-without-explicit-knots",
+    ),
+    pytest.param(
+        lambda: EditablePath([[0.0], [1.0], [3.0]], knots=[0.0, 1.0, 2.0]).insert(1, [0.5], 5.0),
+        ValueError,
+        esc("`point` makes a path hermite cannot key: `knots` must be strictly increasing"),
+        id="edit-knot-out-of-order",
+    ),
+    pytest.param(
         lambda: catmull_rom([[0.0], [1.0], [1.0]], knots="chordal"),
         ValueError,
         esc("`points` 1 and 2 coincide: knots spaced 'chordal' need distinct neighbouring points"),

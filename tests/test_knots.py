@@ -24,6 +24,7 @@ from scipy import interpolate as si
 
 from hermite import (
     ArcLengthTable,
+    EditablePath,
     Follower,
     FrameTable,
     HermiteSpline,
@@ -362,3 +363,46 @@ def test_from_scipy_refuses_what_it_cannot_hold():
         HermiteSpline.from_scipy(si.interp1d(x, x))
     with pytest.raises(ValueError, match="scalar or vector valued"):
         HermiteSpline.from_scipy(si.CubicSpline(x, np.ones((3, 2, 2))))
+
+
+# -- editable paths keyed by knots ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("keys", ["explicit", "chordal"])
+def test_edits_of_a_keyed_path_equal_a_rebuild(keys, closed):
+    rng = np.random.default_rng(21 + closed)
+    points = rng.normal(size=(12, 3)).cumsum(axis=0)
+    times = np.cumsum(rng.uniform(0.2, 2.0, 13 if closed else 12))
+    knots = times if keys == "explicit" else "chordal"
+    path = EditablePath(points, knots=knots, closed=closed)
+    moved = path.move(5, points[5] + 0.7)
+    if keys == "explicit":
+        added = path.insert(3, [0.0, 0.0, 0.0], knot=0.5 * (times[2] + times[3]))
+        dropped = path.remove(7)
+        expected_knots = [times, np.insert(times, 3, 0.5 * (times[2] + times[3])),
+                          np.delete(times, 7)]  # fmt: skip
+    else:
+        added, dropped = path.insert(3, [0.0, 0.0, 0.0]), path.remove(7)
+        expected_knots = ["chordal"] * 3
+    for edited, knots_after in zip((moved, added, dropped), expected_knots, strict=True):
+        rebuilt = catmull_rom(edited.points, knots=knots_after, closed=closed)
+        assert edited.spline == rebuilt
+        table = ArcLengthTable(rebuilt)
+        assert edited.table.length == pytest.approx(table.length, rel=1e-13)
+        d = np.linspace(0.0, table.length, 33)
+        np.testing.assert_allclose(edited.table.param_at(d), table.param_at(d), rtol=0,
+                                   atol=1e-9 * (rebuilt.knots[-1] - rebuilt.knots[0]))  # fmt: skip
+        assert len(edited.changed_segments) < rebuilt.n_segments or closed
+
+
+def test_editing_keyed_paths_asks_for_knots_where_they_are_explicit():
+    times = [0.0, 1.0, 2.0, 4.0]
+    path = EditablePath([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [3.0, 0.0]], knots=times)
+    with pytest.raises(ValueError, match="`knot` is the new point's knot"):
+        path.insert(1, [0.5, 0.5])
+    with pytest.raises(ValueError, match="cannot key"):
+        path.insert(1, [0.5, 0.5], knot=3.0)  # not between its neighbours
+    plain = EditablePath([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]])
+    with pytest.raises(ValueError, match="`knot` is the new point's knot"):
+        plain.insert(1, [0.5, 0.5], knot=0.5)
