@@ -35,6 +35,7 @@ twin of the same signatures in ``_<layer>_reference`` that only the tests import
 """
 
 from collections.abc import Callable
+from typing import Any
 
 from hermite import _compat, _jit, quaternion
 from hermite.arclength import ArcLengthTable, sample_by_distance
@@ -141,3 +142,21 @@ def warm_up(progress: Callable[[int, int, str], object] | None = None) -> None:
     table.closest_distance([[0.5, 0.5, 0.0]], near=0.5, window=0.5)
     table.closest_distance([0.5, 0.5, 0.0], near=0.5, window=0.5)  # a follower's one point
     closest_parameter(path, [[0.5, 0.5, 0.0]], ranges=[[0.0, 1.5]])
+
+
+# The file formats need their extras (``hermite[svg]``, ``hermite[gltf]``), so they load when
+# first asked for: ``hermite.from_svg_path`` imports hermite.svg (and svgelements) then.
+_OPTIONAL = {"from_svg_path": "svg", "read_svg": "svg", "export_gltf": "gltf"}
+
+
+def __getattr__(name: str) -> Any:
+    module = _OPTIONAL.get(name)
+    if module is None:
+        raise AttributeError(f"module 'hermite' has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(f"hermite.{module}"), name)
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_OPTIONAL])
