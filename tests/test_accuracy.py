@@ -487,3 +487,17 @@ def test_help_describes_the_formats(capsys):
     assert "CSV (one point a line, commas or blanks, optional header, # comments)" in text
     assert '{"points": ..., "tangents": ..., "closed": ...}' in text
     assert "Exit status: 2 for a bad argument" in text
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="uses /dev/full")
+def test_a_plot_that_cannot_be_written_is_status_1(points_file, capsys):
+    (points_file / "full.png").symlink_to("/dev/full")  # every write fails with ENOSPC
+    with pytest.raises(SystemExit) as stop:
+        main(["error", "points.csv", "--samples", "2", "--certified", "", "--queries", "11",
+              "--plot", "full.png"])  # fmt: skip
+    assert stop.value.code == 1
+    output = capsys.readouterr()
+    assert output.err.count("\n") == 1
+    assert output.err.startswith("python -m hermite error: error: --plot: writing 'full.png' ")
+    assert "No space left on device" in output.err
+    assert "wrote" not in output.out

@@ -432,7 +432,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     error = commands.add_parser(
         "error",
         help="samples per segment against arc-length error, for the curve through FILE's points",
-        epilog=_EXIT_STATUS,
+        epilog="Errors print one line and no traceback. Exit status: 2 for a bad argument (found "
+        "before any work) or a FILE that cannot be read or holds no curve (naming FILE and the "
+        "line or point); 1 when writing the plot fails.",
     )
     error.add_argument(
         "file",
@@ -443,7 +445,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     error.add_argument("--alpha", type=float, default=0.5, help="Catmull-Rom alpha (0.5)")
     error.add_argument("--tension", type=float, default=0.0, help="Catmull-Rom tension (0)")
     error.add_argument("--closed", action="store_true", help="a closed loop")
-    error.add_argument("--end", choices=["extrapolate", "natural", "clamped"], default=None)
+    error.add_argument(
+        "--end",
+        choices=["extrapolate", "natural", "clamped"],
+        help="end condition of an open curve (extrapolate)",
+    )
     error.add_argument(
         "--end-tangents", metavar="LIST", help="start and end tangent for --end clamped"
     )
