@@ -545,7 +545,8 @@ CASES = [
     ),
     pytest.param(
         lambda: closest_parameter(
-            HermiteSpline(THREE, THREE, knots=[0.0, 1.0, 2.0, 3.0], closed=True), [[0.5]],
+            HermiteSpline(THREE, THREE, knots=[0.0, 1.0, 2.0, 3.0], closed=True),
+            [[0.5]],
             ranges=[0.0, 3.5],
         ),
         ValueError,
