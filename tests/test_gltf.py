@@ -660,12 +660,21 @@ def test_blender_imports_the_rail_where_hermite_puts_it(tmp_path, rail, body):
     assert np.abs(turned - sign * expected).max() < ROTATED
 
 
-def test_keyframe_limit(tmp_path, rail):
-    """``MAX_KEYFRAMES`` keyframes are allowed, one more is not (by ``fps`` or ``keyframes``)."""
-    steps = MAX_KEYFRAMES - 1
+@pytest.mark.parametrize("limit", [MAX_KEYFRAMES, 1000])
+def test_keyframe_limit(tmp_path, rail, limit, monkeypatch):
+    """``MAX_KEYFRAMES`` keyframes are allowed, one more is not (by ``fps`` or ``keyframes``).
+
+    The refusals are checked at the real limit; the export exactly at a limit with the limit
+    lowered to 1000 (a million keyframes take 80 s with the kernels running as Python, in the
+    JIT-off pass, and check nothing more).
+    """
+    monkeypatch.setattr(hermite.gltf, "MAX_KEYFRAMES", limit)
+    steps = limit - 1
     with pytest.raises(ValueError, match="`keyframes` must be in"):
-        export_gltf(rail, tmp_path / "m.glb", duration=1.0, keyframes=MAX_KEYFRAMES + 1)
+        export_gltf(rail, tmp_path / "m.glb", duration=1.0, keyframes=limit + 1)
     with pytest.raises(ValueError, match="must give at most"):
         export_gltf(rail, tmp_path / "m.glb", duration=1.0, fps=steps + 0.5)
+    if limit == MAX_KEYFRAMES:
+        return
     document, _ = read(export_gltf(rail, tmp_path / "m.glb", duration=1.0, fps=steps))
-    assert document["accessors"][0]["count"] == MAX_KEYFRAMES
+    assert document["accessors"][0]["count"] == limit

@@ -289,7 +289,9 @@ def test_closest_parameter_gives_x_and_takes_ranges_in_x():
 
 def test_frames_and_followers_run_on_a_keyed_spline_as_on_the_same_curve():
     """Both work by distance: the keyed curve and its u twin (the same cubics) agree exactly."""
-    keyed = keyed_curve()
+    turn = np.linspace(0.0, 2.5, 6)  # a gentle helix keyed unevenly: frames cheap without JIT
+    helix = np.column_stack([np.cos(turn), np.sin(turn), 0.3 * turn])
+    keyed = catmull_rom(helix, knots=np.cumsum([0.0, 0.5, 2.0, 0.3, 1.0, 0.8]))
     widths = np.diff(keyed.knots)[:, np.newaxis, np.newaxis]
     twin = HermiteSpline(keyed.points, keyed.segment_tangents * widths)
     np.testing.assert_array_equal(twin.coefficients, keyed.coefficients)
