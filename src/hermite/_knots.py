@@ -13,6 +13,7 @@ over ``h_i^nu``), ``u`` to ``x`` for what the tables return, ``x`` to ``u`` for 
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from hermite._validation import FloatArray, SplineOutOfRange, as_float_array, scaled_norm
 
@@ -53,8 +54,10 @@ def check_knots(knots: object, n_points: int, closed: bool) -> FloatArray:
     return values
 
 
-def _segments(knots: FloatArray, x: FloatArray, closed: bool) -> tuple[FloatArray, FloatArray]:
-    """Segment index (int64) and local ``t`` of each ``x``, wrapped into a closed spline's period.
+def _segments(
+    knots: FloatArray, x: FloatArray, closed: bool
+) -> tuple[npt.NDArray[np.intp], FloatArray]:
+    """Segment index and local ``t`` of each ``x``, wrapped into a closed spline's period.
 
     Outside an open spline ``t`` runs past [0, 1] on the end segments (extrapolation).
     """
@@ -63,7 +66,7 @@ def _segments(knots: FloatArray, x: FloatArray, closed: bool) -> tuple[FloatArra
         x = first + np.mod(x - first, last - first)
         x = np.where(x >= last, first, x)
     n_segments = knots.shape[0] - 1
-    segment: FloatArray = np.clip(np.searchsorted(knots, x, side="right") - 1, 0, n_segments - 1)
+    segment = np.clip(np.searchsorted(knots, x, side="right") - 1, 0, n_segments - 1)
     start, width = knots[segment], knots[segment + 1] - knots[segment]
     return segment, (x - start) / width
 
@@ -140,7 +143,7 @@ def x_from_u(knots: FloatArray, u: FloatArray) -> FloatArray:
 def u_from_x(knots: FloatArray, x: FloatArray, closed: bool) -> FloatArray:
     """Hermite's ``u`` at each ``x``: wrapped on a loop, within the knots on an open spline."""
     segment, t = _segments(knots, x, closed)
-    u: FloatArray = segment + np.minimum(t, 1.0)
+    u: FloatArray = np.minimum(t, 1.0) + segment
     return u
 
 
