@@ -100,7 +100,13 @@ def test_equals_scipy_cubic_hermite_spline_open_and_extrapolated(widths, dim, st
 
 @given(widths=widths, dim=st.integers(1, 3), seed=st.integers(0, 2**16))
 def test_equals_scipy_on_a_loop(widths, dim, seed):
-    """Closed: the last knot ends the period; x wraps, laps away included."""
+    """Closed: the last knot ends the period; x wraps, laps away included.
+
+    Within the period every order agrees to 1e-12. Laps away, hermite and scipy wrap ``x``
+    each with its own rounding (an ulp of the lap), which may put a value within that of a
+    knot on either side of it, where the second and third derivatives jump: there values and
+    slopes are compared, to 1e-12 plus the next derivative times that rounding.
+    """
     rng = np.random.default_rng(seed)
     knots = uneven_knots(np.concatenate([widths, [1.0]]))
     n = knots.size - 1
@@ -111,9 +117,19 @@ def test_equals_scipy_on_a_loop(widths, dim, seed):
         extrapolate="periodic",
     )  # fmt: skip
     period = knots[-1] - knots[0]
-    x = np.concatenate([knots[0] + period * rng.uniform(-3.0, 4.0, 60), knots[:-1]])
+    inside = np.concatenate([knots[0] + period * rng.uniform(0.0, 1.0, 60), knots[:-1]])
     for nu in range(4):
-        assert_matches_scipy(spline, reference, x, nu)
+        assert_matches_scipy(spline, reference, inside, nu)
+    laps = knots[0] + period * rng.uniform(-3.0, 4.0, 60)
+    rounding = 4.0 * np.spacing(np.abs(laps) + period)
+    ends = np.concatenate([np.nextafter(knots[1:], -np.inf), knots[:-1]])  # each piece's ends
+    for nu in (0, 1):
+        ours = spline(laps, nu).reshape(laps.size, -1)
+        theirs = np.asarray(reference(laps, nu)).reshape(laps.size, -1)
+        # the largest next derivative anywhere: its terms grow with the offset in the piece
+        steepest = term_scale(reference, ends, nu + 1).max()
+        bound = RTOL * term_scale(reference, laps, nu) + steepest * rounding
+        assert np.all(np.abs(ours - theirs).max(axis=1) <= bound)
 
 
 def test_points_and_slopes_exactly_at_the_knots():
