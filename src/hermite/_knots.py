@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from hermite._quadrature import FALLING
 from hermite._validation import FloatArray, SplineOutOfRange, as_float_array, scaled_norm
 
 __all__ = [
@@ -92,14 +93,9 @@ def evaluate_in_x(
     segment, t = _segments(knots, x, closed)
     c = coefficients[segment]
     t = t[:, np.newaxis]
-    if nu == 0:
-        values = ((c[:, 3] * t + c[:, 2]) * t + c[:, 1]) * t + c[:, 0]
-    elif nu == 1:
-        values = (3.0 * c[:, 3] * t + 2.0 * c[:, 2]) * t + c[:, 1]
-    elif nu == 2:
-        values = 6.0 * c[:, 3] * t + 2.0 * c[:, 2]
-    else:
-        values = 6.0 * c[:, 3] + 0.0 * t
+    values = np.zeros((x.shape[0], coefficients.shape[2]))
+    for k in range(3 - nu, -1, -1):  # Horner on the derivative's coefficients, as the kernels
+        values = values * t + FALLING[nu, k] * c[:, k + nu]
     if not closed and nu <= 1:  # the last knot exactly, as the kernels give it without knots
         at_end = x == knots[-1]
         values[at_end] = end[nu]

@@ -124,6 +124,13 @@ def _catmull_rom_knot_tangents(
     arriving, leaving = _neighbour_chords(points, closed)
     dt_in = scaled_norm(arriving)[:, 0] ** alpha
     dt_out = scaled_norm(leaving)[:, 0] ** alpha
+    return _barry_goldman(arriving, leaving, dt_in, dt_out)
+
+
+def _barry_goldman(
+    arriving: FloatArray, leaving: FloatArray, dt_in: FloatArray, dt_out: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """The blended slope at every point as unit-segment tangents: ``m dt_out`` and ``m dt_in``."""
     # m = (dt_out v_in + dt_in v_out) / (dt_in + dt_out), with v = chord / dt.
     slope = (
         (dt_out / dt_in)[:, np.newaxis] * arriving + (dt_in / dt_out)[:, np.newaxis] * leaving
@@ -322,10 +329,9 @@ def _knotted_tangents(
     arriving, leaving = _neighbour_chords(points, closed)
     dt_out = widths if closed else np.concatenate([widths, widths[-1:]])
     dt_in = np.roll(dt_out, 1) if closed else np.concatenate([widths[:1], widths])
-    slope = (
-        (dt_out / dt_in)[:, np.newaxis] * arriving + (dt_in / dt_out)[:, np.newaxis] * leaving
-    ) / (dt_in + dt_out)[:, np.newaxis]
-    outgoing, incoming = scale * slope * dt_out[:, np.newaxis], scale * slope * dt_in[:, np.newaxis]
+    outgoing, incoming = _barry_goldman(arriving, leaving, dt_in, dt_out)
+    outgoing *= scale
+    incoming *= scale
     if not closed:
         if given is not None:  # clamped ends are given in x
             given = given * np.array([[widths[0]], [widths[-1]]])
