@@ -1,11 +1,14 @@
-"""The benchmarks' baseline: the explainer's chord table in plain NumPy.
+"""The benchmarks' baselines: the explainer's chord table in plain NumPy, and in plain numba.
 
 Written independently of hermite's kernels: ``np.searchsorted`` into the cumulative chord
 lengths, linear interpolation of the parameter, Horner evaluation of the segment cubic.
+``NumbaChordTable`` is the same table with its queries in a jitted loop (a binary search per
+distance), the "just use numba" version a user would write in an afternoon.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 import hermite
@@ -32,6 +35,50 @@ class NumpyChordTable:
         t = (u - segment)[:, np.newaxis]
         a = self.coefficients[segment]
         return ((a[:, 3] * t + a[:, 2]) * t + a[:, 1]) * t + a[:, 0]
+
+
+class NumbaChordTable(NumpyChordTable):
+    """The NumPy chord table's cumulative lengths, queried by a plain numba loop.
+
+    The table is built in NumPy exactly as :class:`NumpyChordTable` builds it; each query is a
+    binary search into the cumulative lengths (no buckets, no walking forward through sorted
+    input), linear interpolation of the parameter and Horner evaluation, one distance after
+    another on the calling thread. Same arithmetic as the NumPy version, so the same points.
+    """
+
+    def sample_by_distance(self, d: np.ndarray) -> np.ndarray:
+        d = np.ascontiguousarray(d, dtype=np.float64).reshape(-1)
+        out = np.empty((d.size, self.coefficients.shape[2]))
+        _chord_queries(self.s, self.u, self.coefficients, d, out)
+        return out
+
+
+@numba.njit(cache=True)
+def _chord_queries(s, u_nodes, coefficients, distances, out):
+    last = s.size - 1
+    length = s[last]
+    n_segments = coefficients.shape[0]
+    for i in range(distances.size):
+        d = min(max(distances[i], 0.0), length)
+        # the last j with s[j] <= d (np.searchsorted(s, d, side="right") - 1), kept in [0, last - 1]
+        low = 0
+        high = last
+        while high - low > 1:
+            middle = (low + high) >> 1
+            if s[middle] <= d:
+                low = middle
+            else:
+                high = middle
+        j = low
+        fraction = (d - s[j]) / (s[j + 1] - s[j])
+        u = u_nodes[j] + fraction * (u_nodes[j + 1] - u_nodes[j])
+        segment = min(int(u), n_segments - 1)
+        t = u - segment
+        for k in range(coefficients.shape[2]):
+            out[i, k] = (
+                (coefficients[segment, 3, k] * t + coefficients[segment, 2, k]) * t
+                + coefficients[segment, 1, k]
+            ) * t + coefficients[segment, 0, k]
 
 
 class NumpyClosestPoint:
