@@ -33,6 +33,7 @@ import numpy as np
 import pytest
 
 import hermite
+import table_memory
 from _baseline import NumbaChordTable, NumpyChordTable
 from conftest import benchmark_curve
 
@@ -162,6 +163,13 @@ def test_build_100k_segments(benchmark, curve_100k, kind):
     run = warmed(builders[kind])
     table = benchmark.pedantic(run, rounds=3, iterations=1)
     assert table.length > 0.0
+
+
+def test_table_memory_script_rows():
+    # table_memory.py's table (the memory target is not a timing), on the small curve only
+    lines = table_memory.rows([49])
+    assert len(lines) == 2 + len(table_memory.KINDS) + 2
+    assert all(line.startswith("| ") and line.count("|") == 4 for line in lines[2:5])
 
 
 def _noop(d):
