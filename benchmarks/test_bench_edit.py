@@ -1,8 +1,10 @@
 """Edit benchmarks: moving one control point of a Catmull-Rom path against a full rebuild.
 
-Both rows end with the same spline and arc-length table (certified, default tolerance); the
-baseline builds them from scratch with ``EditablePath(points)``, the edit recomputes the four
-segments around the moved point and copies the rest. Curves of 100 and 100,000 segments.
+Both rows end with the same path (certified, default tolerance); the baseline builds it from
+scratch with ``EditablePath(points)``, the edit recomputes the four segments around the moved
+point, rebuilds the chunk they fall in and shares every other chunk (see :mod:`hermite.edit`).
+Curves of 100 and 100,000 segments. The checks after the timed calls read the edit's own
+fields (a path's ``spline`` and ``table`` are built on first access, a full build).
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hermite import ArcLengthTable, catmull_rom
 from hermite.edit import EditablePath
 
 SIZES = [100, 100_000]
@@ -23,7 +26,7 @@ def path(request):
 
 @pytest.mark.parametrize("kind", ["baseline-full-rebuild", "hermite-edit"])
 def test_move_one_point(benchmark, path, kind):
-    n = path.spline.n_segments
+    n = path.n_segments
     benchmark.group = f"move one point, {n} segments"
     k = n // 2
     target = path.points[k] + np.array([0.5, -0.25, 0.125])
@@ -41,5 +44,20 @@ def test_move_one_point(benchmark, path, kind):
 
     run()  # warm-up: JIT (or cache) and allocations
     result = benchmark(run)
-    assert result.spline.n_segments == n
+    assert result.n_segments == n
+    assert len(result.changed_segments) <= (4 if kind == "hermite-edit" else n)
     np.testing.assert_array_equal(result.points, moved_points)
+    d = np.linspace(0.0, result.length, 101)
+    np.testing.assert_allclose(result.sample_by_distance(d), reference(moved_points, d),
+                               rtol=0, atol=1e-9 * result.length)  # fmt: skip
+
+
+def reference(points, d):
+    """Points at distances ``d`` on a table built from scratch (once per size)."""
+    key = points.shape[0]
+    if key not in _REFERENCES:
+        _REFERENCES[key] = ArcLengthTable(catmull_rom(points, alpha=0.0))
+    return _REFERENCES[key].sample_by_distance(d)
+
+
+_REFERENCES: dict[int, ArcLengthTable] = {}

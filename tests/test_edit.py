@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+from unittest import mock
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from hermite import ArcLengthTable, catmull_rom
+from hermite import ArcLengthTable, _chunks, catmull_rom
 from hermite._table_layout import unpack
 from hermite.edit import EditablePath
 
@@ -57,7 +61,7 @@ def assert_equals_full_rebuild(path, options, table_options):
 
 def random_edit(rng, path):
     n = len(path.points)
-    closed = path.spline.closed
+    closed = path.closed
     point = rng.normal(size=path.points.shape[1]).round(1)
     kind = rng.integers(3)
     if kind == 2 and n - 1 >= (3 if closed else 2):
@@ -147,3 +151,108 @@ def test_bad_edits_are_refused_by_name():
         path.move(0, [np.nan, 0.0])
     with pytest.raises(ValueError, match="removing a point would leave too few"):
         path.remove(0).remove(0)
+
+
+# -- the path's own queries, on chunks, against a rebuilt table -------------------------------
+
+
+def assert_queries_equal_rebuild(path, options, table_options):
+    """Every query the path answers itself, against a table built from scratch."""
+    spline = catmull_rom(path.points, **options)
+    table = ArcLengthTable(spline, **table_options)
+    length, n = table.length, spline.n_segments
+    assert (path.n_points, path.n_segments, path.closed) == (len(spline.points), n, spline.closed)
+    assert path.length == pytest.approx(length, rel=0, abs=8 * EPS * length)
+    d = np.concatenate([np.linspace(0.0, length, 41), [-1.0, length + 1.0, 2.5 * length]])
+    scale = max(1.0, length)
+    np.testing.assert_allclose(path.sample_by_distance(d), table.sample_by_distance(d),
+                               rtol=0, atol=1e-13 * scale)  # fmt: skip
+    inside = d[1:40]  # unit tangents where the direction is well defined (see above)
+    tangents = table.sample_by_distance(inside, nu=1)
+    np.testing.assert_allclose(path.sample_by_distance(inside, nu=1), tangents, rtol=0, atol=1e-9)
+    # parameters: the gap times the speed there is a distance (a stopped point, as repeated
+    # points make, turns an ulp of distance into a large step in u)
+    ours, theirs = path.param_at(d), table.param_at(d)
+    gap = ours - theirs
+    if spline.closed:
+        gap = (gap + n / 2) % n - n / 2
+    speed = np.linalg.norm(spline(theirs, nu=1), axis=-1)
+    np.testing.assert_allclose(gap * speed, 0.0, rtol=0, atol=1e-12 * scale)
+    u = np.linspace(0.0, n, 23)
+    gap = path.distance_at(u) - table.distance_at(u)
+    if spline.closed:
+        gap = (gap + length / 2) % length - length / 2 if length > 0 else gap
+    np.testing.assert_allclose(gap, 0.0, rtol=0, atol=8 * EPS * scale)
+    places, tangents = path.sample_by_distance(d, nu=(0, 1))
+    np.testing.assert_array_equal(places, path.sample_by_distance(d))
+    np.testing.assert_array_equal(tangents, path.sample_by_distance(d, nu=1))
+    grid = d[:40].reshape(2, 4, 5)  # any shape in, that shape out
+    assert path.sample_by_distance(grid).shape == (2, 4, 5, spline.dim)
+    assert path.param_at(grid).shape == (2, 4, 5)
+    assert path.sample_by_distance(float(d[7])).shape == (spline.dim,)
+
+
+def chunked(points, size, **options):
+    with mock.patch.object(_chunks, "CHUNK_SEGMENTS", size):
+        return EditablePath(points, **options)
+
+
+@settings(max_examples=25)
+@given(
+    n=st.integers(2, 12),
+    closed=st.booleans(),
+    repeats=st.booleans(),
+    size=st.integers(2, 5),
+    chord=st.booleans(),
+    seed=st.integers(0, 2**16),
+)
+def test_random_edits_answer_as_a_rebuild_does(n, closed, repeats, size, chord, seed):
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(n, 2)).round(1)
+    if repeats and n >= 3:  # repeated points: the knot spacing skips them
+        points[1] = points[2]
+    options = {"alpha": 0.5, "closed": closed}
+    # a loose certified tolerance keeps the JIT-off run short; both sides use the same one
+    table_options = {"samples_per_segment": 3} if chord else {"tolerance": 1e-6}
+    path = chunked(points, size, **options, **table_options)
+    for _ in range(4):
+        before = (path.points.copy(), path.length, path.changed_segments)
+        edited = random_edit(rng, path)
+        np.testing.assert_array_equal(path.points, before[0])  # the old path is unchanged
+        assert (path.length, path.changed_segments) == before[1:]
+        path = edited
+        assert_queries_equal_rebuild(path, options, table_options)
+    assert_equals_full_rebuild(path, options, table_options)
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_two_point_paths_edit_and_answer(closed):
+    path = EditablePath([[0.0, 0.0], [3.0, 4.0]], closed=closed)
+    for edited in (path.move(1, [6.0, 8.0]), path.insert(1, [1.0, 1.0]),
+                   path.insert(2, [5.0, 4.0]).remove(0)):  # fmt: skip
+        assert_queries_equal_rebuild(edited, {"closed": closed}, {})
+        assert_equals_full_rebuild(edited, {"closed": closed}, {})
+
+
+def test_queries_refuse_bad_arguments_by_name():
+    path = EditablePath([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]])
+    with pytest.raises(ValueError, match=r"`d` must lie in \[0, "):
+        path.sample_by_distance([0.5, 9.0], out_of_range="error")
+    with pytest.raises(ValueError, match="`d` must be finite"):
+        path.param_at([0.0, np.nan])
+    with pytest.raises(ValueError, match="`u` must lie in"):
+        path.distance_at(3.0, out_of_range="error")
+    with pytest.raises(ValueError, match="`nu`"):
+        path.sample_by_distance(0.0, nu=3)
+    with pytest.raises(ValueError, match="`out_of_range`"):
+        path.param_at(0.0, out_of_range="wrap")
+    assert float(path.param_at(-1.0)) == 0.0  # clamped by default
+
+
+def test_lazy_spline_and_table_are_built_once_and_read_only():
+    path = chunked(np.random.default_rng(5).normal(size=(12, 3)), 3).move(4, [0.0, 0.0, 0.0])
+    assert (path._spline, path._table, path._points) == (None, None, None)  # nothing built yet
+    assert path.spline is path.spline
+    assert path.table is path.table
+    assert not path.points.flags.writeable
+    assert "n_points=12" in repr(path)

@@ -1602,6 +1602,27 @@ CASES = [
         esc("`index`: removing a point would leave too few (1)"),
         id="edit-remove-too-many",
     ),
+    pytest.param(
+        lambda: EditablePath([[0.0, 0.0], [1.0, 0.0]], closed=True).move(0, [1e300, 0.0]),
+        ValueError,
+        esc("`point` makes a curve hermite cannot measure: `spline` is out of range"),
+        id="edit-seam-point-out-of-range",
+    ),
+    pytest.param(
+        lambda: EditablePath([[0.0], [1.0]], samples_per_segment=4, tolerance=1e-6),
+        ValueError,
+        esc("give `samples_per_segment` (chord table) or `tolerance` (certified table), not"),
+        id="edit-chord-and-certified",
+    ),
+    pytest.param(
+        lambda: EditablePath([[0.0], [2.0]], samples_per_segment=1).param_at(
+            [1.0, 3.0], out_of_range="error"
+        ),
+        ValueError,
+        esc("`d` must lie in [0, 2.0] on this open curve with out_of_range='error', got 3.0 at")
+        + esc(" index (1,)"),
+        id="edit-distance-outside",
+    ),
     # -- car.py and demo.py: the programs behind python -m hermite car / demo --------------
     pytest.param(
         lambda: CarRide(track=catmull_rom([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])),

@@ -1,8 +1,9 @@
 """The frame kernels, their uncompiled source and their NumPy twin, on the same inputs.
 
 Every behaviour test runs once per implementation (:mod:`twins`) of the node kernels
-(:mod:`hermite._frames_kernels`: ``propagate_normals``, ``query_frames``) and of the
-rotation-minimizing ones (:mod:`hermite._rmf_kernels`: ``build_rmf``, ``query_rmf``), against
+(:mod:`hermite._frames_kernels`: ``propagate_normals``, ``query_frames``), of the
+rotation-minimizing ones (:mod:`hermite._rmf_kernels`: ``build_rmf``, ``query_rmf``) and of the
+whole query (:mod:`hermite._frame_query_kernels`: ``orient``, ``orient_one``), against
 ground truth:
 
 * closed forms: candidates made perpendicular to their tangents (and flipped to face the
@@ -16,8 +17,12 @@ ground truth:
 * the public :class:`hermite.FrameTable` (the kernels as the library calls them);
 
 and, with the tolerances at which the kernels and their twin agree, against the NumPy
-reference. The query tests take their nodes and pieces from real frame tables (built once)
-as well as from small hand-made inputs.
+reference. The whole query is also checked against the separate calls it replaced (the table's
+parameter and tangent queries, then ``query_rmf`` or ``query_frames``): the same operations in
+the same order, so the compiled kernel and its uncompiled source must equal them bit for bit,
+in every mode, on chord and certified tables, open and closed, with and without roll. The
+query tests take their nodes and pieces from real frame tables (built once) as well as from
+small hand-made inputs.
 
 Each propagation step is two reflections and a projection of O(1) vectors: a few ulp of
 rounding, which rotations do not amplify along the chain, so the implementations agree to 1e-13
@@ -35,7 +40,8 @@ from scipy.spatial.transform import Rotation
 
 import hermite
 import twins
-from hermite import ArcLengthTable, FrameTable, HermiteSpline, catmull_rom
+from hermite import ArcLengthTable, FrameTable, HermiteSpline, _frame_math, catmull_rom
+from hermite import _frame_query_kernels as query_kernels
 from hermite import _frames_kernels as kernels
 from hermite import _frames_reference as reference
 from hermite import _rmf_kernels as rmf_kernels
@@ -57,6 +63,7 @@ from hermite._frame_math import (
     matrix_quaternions,
     perpendicular,
 )
+from hermite.frames import FRAME_MODES
 from test_frames import (
     REFERENCE_ERROR,
     planar,
@@ -78,9 +85,17 @@ def _matrix_quaternion_one(m, out):
 
 
 IMPLEMENTATIONS = twins.implementations(
-    [kernels, rmf_kernels],
+    [kernels, rmf_kernels, query_kernels],
     reference,
-    ["propagate_normals", "query_frames", "build_rmf", "query_rmf", "matrix_quaternion"],
+    [
+        "propagate_normals",
+        "query_frames",
+        "build_rmf",
+        "query_rmf",
+        "matrix_quaternion",
+        "orient",
+        "orient_one",
+    ],
     reference_adapters={"matrix_quaternion": _matrix_quaternion_one},
 )
 implementation = twins.fixture(IMPLEMENTATIONS)
@@ -811,3 +826,184 @@ def test_scalar_frame_queries_equal_the_batch_path():
                 kept.orientation_by_distance(d),
                 FrameTable(table, mode=mode).orientation_by_distance(d),
             )
+
+
+# -- the whole query in one kernel (orient, orient_one) ----------------------------------------
+
+ROLLS = {  # roll keys as fractions of the length, and their angles (radians)
+    "none": None,
+    "keys": ([0.1, 0.35, 0.5, 0.9], [0.4, -1.2, 0.3, 2.0]),
+    "lap": ([0.0, 0.6, 1.0], [0.5, -0.4, 0.5]),  # a key a lap after the first (closed curves)
+}
+
+
+@functools.cache
+def orient_case(closed, kind, mode, roll):
+    """A frame table on a chord or certified table, with roll keys, and its query distances.
+
+    The distances run past both ends (wrapped or clamped), and hit the ends, zeros of both
+    signs, a roll key and the nodes or pieces' starts.
+    """
+    _, spline = node_curve("closed" if closed else "open")
+    table = ArcLengthTable(spline, **({"samples_per_segment": 6} if kind == "chord" else {}))
+    length = table.length
+    keys = None
+    if ROLLS[roll] is not None:
+        fractions, angles = ROLLS[roll]
+        keys = (np.array(fractions) * length, np.array(angles))
+    frames = FrameTable(table, mode=mode, roll=keys, forward_axis=(0, 0, -1), up_axis=(0, 1, 0))
+    rng = np.random.default_rng(hash((closed, kind, mode, roll)) % 2**32)
+    starts = frames._bounds[:, 0] if mode == "rotation_minimizing" else frames.node_distances
+    d = np.concatenate([
+        rng.uniform(-0.3 * length, 1.3 * length, 30),
+        [0.0, -0.0, length, -1e-300, length * (1.0 - 1e-16), 2.5 * length, -length],
+        np.asarray(starts[:4], dtype=float)[: 4 if mode != "rotation_minimizing" else 0],
+        [0.35 * length],
+    ])  # fmt: skip
+    return table, frames, read_only(d)[0]
+
+
+def separate_calls(frames, d, clamp):
+    """FrameTable's query as it was before :func:`orient`: the table's queries, then the mode's
+    query kernel (compiled), with the angles summed in NumPy. Returns frames and quaternions."""
+    table = frames.table
+    length, closed = table.length, table.spline.closed
+    flat = np.minimum(d % length, length) if closed else np.clip(d, 0.0, length)
+    tangents = table.sample_by_distance(flat, nu=1)
+    angles = np.zeros(flat.shape)
+    if closed:
+        angles += frames.holonomy * flat / length
+    if frames._roll is not None:
+        angles += _frame_math.roll_angles(frames._roll, flat)
+    if frames.mode == "rotation_minimizing":
+        return run_query_rmf(
+            rmf_kernels, frames._bounds, frames._helpers, frames._series,
+            frames._offsets, table._u_at(flat), tangents, angles, frames.body_axes,
+        )  # fmt: skip
+    curvatures = table.sample_by_distance(flat, nu=2) if frames.mode == "frenet" else tangents
+    return run_query_frames(
+        kernels, frames._nodes, frames._steps, MODE_CODES[frames.mode], frames._up,
+        frames._curvature_threshold or 0.0, flat, table.sample_by_distance(flat), tangents,
+        curvatures, angles, frames.body_axes,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("mode", FRAME_MODES)
+@pytest.mark.parametrize("kind", ["certified", "chord"])
+@pytest.mark.parametrize(  # a key a lap after the first is for loops
+    ("closed", "roll"), [(False, "none"), (False, "keys"), (True, "none"), (True, "keys"),
+                         (True, "lap")],
+)  # fmt: skip
+def test_orient_equals_the_separate_calls(implementation, closed, kind, mode, roll):
+    table, frames, d = orient_case(closed, kind, mode, roll)
+    expected_frames, expected_q = separate_calls(frames, d, True)
+    out = np.full((d.size, 13), np.nan)  # quaternions and frames (width 4: the public tests)
+    assert implementation.orient(table._buffer, frames._buffer, d, True, out) == -1
+    got_q, got_frames = out[:, :4], out[:, 4:].reshape(-1, 3, 3)
+    if implementation.name != "reference":  # the same operations: the same bits
+        np.testing.assert_array_equal(got_q, expected_q)
+        assert np.array_equal(np.signbit(got_q), np.signbit(expected_q))
+        np.testing.assert_array_equal(got_frames, expected_frames)
+    else:  # chebval, searchsorted and vector ops instead of the loops: a few ulp
+        assert quaternion_gap(got_q, expected_q).max() < 1e-13
+        np.testing.assert_allclose(got_frames, expected_frames, rtol=0, atol=1e-13)
+    one = np.full(4, np.nan)
+    for q in range(0, d.size, 7):
+        assert implementation.orient_one(table._buffer, frames._buffer, float(d[q]), True, one)
+        if implementation.name != "reference":
+            np.testing.assert_array_equal(one, expected_q[q])
+        else:
+            assert quaternion_gap(one[np.newaxis], expected_q[q : q + 1]).max() < 1e-13
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_orient_reports_the_first_bad_distance(implementation, closed):
+    table, frames, _ = orient_case(closed, "certified", "rotation_minimizing", "none")
+    length = table.length
+    d = read_only(np.array([0.5, 1.0, -0.5, length + 1.0, np.nan, np.inf]))[0]
+    out = np.empty((d.size, 4))
+    # without clamp, an open curve refuses the distances outside it; a loop wraps them
+    first_bad = 4 if closed else 2
+    assert implementation.orient(table._buffer, frames._buffer, d, False, out) == first_bad
+    assert implementation.orient(table._buffer, frames._buffer, d, True, out) == 4
+    one = np.full(4, 7.0)
+    assert implementation.orient_one(table._buffer, frames._buffer, -0.5, False, one) == closed
+    for bad in (math.nan, math.inf, -math.inf):
+        assert not implementation.orient_one(table._buffer, frames._buffer, bad, True, one)
+    empty = np.empty((0, 4))
+    assert implementation.orient(table._buffer, frames._buffer, d[:0], False, empty) == -1
+
+
+def test_the_roll_kernel_is_scipys_pchip():
+    """Held and periodic keys: the kernel's power sum equals scipy's evaluation bit for bit."""
+    from scipy.interpolate import PchipInterpolator
+
+    keys = np.array([0.5, 1.25, 3.0, 3.5, 6.0])
+    angles = np.array([0.3, -1.0, 0.2, 0.2, 2.5])
+    x = np.concatenate([np.linspace(-1.0, 8.0, 301), keys, [np.nextafter(6.0, 0.0)]])
+    held = _frame_math.held_pchip(keys, angles)
+    periodic = _frame_math.periodic_pchip(keys, angles, 7.0)
+    roll = query_kernels._roll  # an inlined helper, compiled alone when called from Python
+    clipped = np.clip(x, keys[0], keys[-1])
+    expected = PchipInterpolator(keys, angles)(clipped)
+    np.testing.assert_array_equal(_frame_math.roll_angles(held, x), expected)
+    wrapped = 0.5 + (x - 0.5) % 7.0
+    laid = np.concatenate([keys - 7.0, keys, keys + 7.0, [keys[0] + 14.0]])
+    loop = PchipInterpolator(laid, np.concatenate([angles, angles, angles, angles[:1]]))
+    np.testing.assert_array_equal(_frame_math.roll_angles(periodic, x), loop(wrapped))
+    for curve, reference_values in ((held, expected), (periodic, loop(wrapped))):
+        got = [roll(curve.kind, curve.low, curve.high, curve.breakpoints, curve.coefficients, v)
+               for v in x]  # fmt: skip
+        np.testing.assert_array_equal(got, reference_values)
+
+
+@pytest.mark.parametrize("mode", FRAME_MODES)
+def test_the_frame_buffer_holds_the_tables_arrays(mode):
+    _, frames, _ = orient_case(True, "certified", mode, "keys")
+    views = _frame_math.unpack_frames(frames._buffer)
+    assert not frames._buffer.flags.writeable
+    for name in ("body", "up", "bounds", "helpers", "series", "nodes", "steps"):
+        own = frames.body_axes if name == "body" else getattr(frames, f"_{name}")
+        np.testing.assert_array_equal(getattr(views, name), own)
+        assert np.shares_memory(getattr(views, name), frames._buffer) or own.size == 0
+    np.testing.assert_array_equal(views.offsets, frames._offsets)
+    np.testing.assert_array_equal(views.roll_breakpoints, frames._roll.breakpoints)
+    np.testing.assert_array_equal(views.roll_coefficients, frames._roll.coefficients)
+    assert frames.nbytes == frames._buffer.nbytes + frames._offsets.nbytes
+
+
+@pytest.mark.parametrize("out_of_range", ["clamp", "error"])
+@pytest.mark.parametrize("mode", FRAME_MODES)
+@pytest.mark.parametrize("closed", [False, True])
+def test_public_queries_are_the_one_kernels(closed, mode, out_of_range):
+    """orientation_by_distance and frames_by_distance: the kernel's rows, in the shape of d;
+    one float through orient_one equals the batch; errors name the distance as before."""
+    table, frames, d = orient_case(closed, "certified", mode, "keys")
+    inside = d if closed else np.clip(d, 0.0, table.length)
+    expected_frames, expected_q = separate_calls(frames, inside, True)
+    queries = inside if out_of_range == "error" else d
+    for shape in [(queries.size,), (1, queries.size), (queries.size, 1)]:
+        q = frames.orientation_by_distance(queries.reshape(shape), out_of_range)
+        assert q.shape == (*shape, 4)
+        np.testing.assert_array_equal(q.reshape(-1, 4), expected_q)
+        t, n, b = frames.frames_by_distance(queries.reshape(shape), out_of_range)
+        assert t.shape == n.shape == b.shape == (*shape, 3)
+        got = np.stack([t.reshape(-1, 3), n.reshape(-1, 3), b.reshape(-1, 3)], axis=1)
+        np.testing.assert_array_equal(got, expected_frames)
+    for k in range(0, queries.size, 5):
+        one = frames.orientation_by_distance(float(queries[k]), out_of_range)
+        assert one.shape == (4,)
+        np.testing.assert_array_equal(one, expected_q[k])
+        np.testing.assert_array_equal(frames.orientation_by_distance(queries[k]), expected_q[k])
+    assert frames.orientation_by_distance(np.empty((0, 2))).shape == (0, 2, 4)
+    if not closed:
+        outside = table.length + 0.25
+        message = f"got {outside!r} at index 1"
+        for call in (frames.orientation_by_distance, frames.frames_by_distance):
+            with pytest.raises(ValueError, match=message):
+                call([0.5, outside], "error")
+        with pytest.raises(ValueError, match="at index 0"):
+            frames.orientation_by_distance(-0.25, "error")
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ValueError, match="`d`"):
+            frames.orientation_by_distance(bad, out_of_range)

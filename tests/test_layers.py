@@ -47,7 +47,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "frames", "orientation", "engines", "gltf",
         ],
     ),
-    ("motion and editing", ["follower", "edit"]),
+    ("motion and editing", ["follower", "_chunks", "edit"]),
     (
         "the package and its programs",
         ["_compat", "__init__", "car", "_explainer_api", "_websocket", "explainer", "demo",

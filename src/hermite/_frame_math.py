@@ -6,7 +6,7 @@ own scalar versions), together with the constants that the kernels, references a
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -16,6 +16,19 @@ from hermite._validation import FloatArray
 
 __all__ = [
     "EPS",
+    "FRAME_CLOSED",
+    "FRAME_HEADER",
+    "FRAME_HOLONOMY",
+    "FRAME_LENGTH",
+    "FRAME_MODE",
+    "FRAME_NODES",
+    "FRAME_OFFSETS",
+    "FRAME_PIECES",
+    "FRAME_ROLL",
+    "FRAME_ROLL_HIGH",
+    "FRAME_ROLL_LOW",
+    "FRAME_ROLL_PIECES",
+    "FRAME_THRESHOLD",
     "FRENET",
     "NODE_DISTANCE",
     "NODE_NORMAL",
@@ -26,11 +39,16 @@ __all__ = [
     "RMF_HELPER_LIMIT",
     "RMF_MAX_DEPTH",
     "RMF_NOISE",
+    "ROLL_HELD",
+    "ROLL_NONE",
+    "ROLL_PERIODIC",
     "ROTATION_MINIMIZING",
     "STEP_EXACT",
     "STEP_TWIST",
     "STEP_WIDTH",
     "UP_VECTOR",
+    "FrameViews",
+    "RollCurve",
     "any_perpendicular",
     "cross_rows",
     "double_reflection",
@@ -38,11 +56,14 @@ __all__ = [
     "held_pchip",
     "matrix_quaternions",
     "node_table",
+    "pack_frames",
     "periodic_pchip",
     "perpendicular",
     "rmf_rounding",
+    "roll_angles",
     "rotate_about",
     "signed_angle",
+    "unpack_frames",
 ]
 
 # Rotation-minimizing pieces: the helper h keeps |h . T| at or below RMF_HELPER_LIMIT on its
@@ -199,7 +220,22 @@ def signed_angle(a: FloatArray, b: FloatArray, axis: FloatArray) -> FloatArray:
     return result
 
 
-def held_pchip(keys: FloatArray, values: FloatArray) -> Callable[[FloatArray], FloatArray]:
+class RollCurve(NamedTuple):
+    """Roll keys as PCHIP pieces: ``sum_k coefficients[i, k] (v - breakpoints[i])**(3 - k)``.
+
+    ``v`` is the distance held within ``[low, high]`` (:data:`ROLL_HELD`) or wrapped into
+    ``[low, low + high)`` (:data:`ROLL_PERIODIC`: ``low`` the first key, ``high`` the period);
+    ``i`` the last breakpoint at or before ``v`` (of the intervals there are).
+    """
+
+    kind: int
+    low: float
+    high: float
+    breakpoints: FloatArray
+    coefficients: FloatArray
+
+
+def held_pchip(keys: FloatArray, values: FloatArray) -> RollCurve:
     """Monotone cubic (PCHIP) through ``(keys, values)``, held at the end values outside them.
 
     ``keys`` strictly increase, at least two. On each interval between keys the curve is
@@ -208,13 +244,11 @@ def held_pchip(keys: FloatArray, values: FloatArray) -> Callable[[FloatArray], F
     from scipy.interpolate import PchipInterpolator
 
     curve = PchipInterpolator(keys, values, extrapolate=False)
-    low, high = float(keys[0]), float(keys[-1])
-    return lambda x: np.asarray(curve(np.clip(x, low, high)), dtype=np.float64)
+    return RollCurve(ROLL_HELD, float(keys[0]), float(keys[-1]), np.ascontiguousarray(curve.x),
+                     np.ascontiguousarray(curve.c.T))  # fmt: skip
 
 
-def periodic_pchip(
-    keys: FloatArray, values: FloatArray, period: float
-) -> Callable[[FloatArray], FloatArray]:
+def periodic_pchip(keys: FloatArray, values: FloatArray, period: float) -> RollCurve:
     """PCHIP through ``(keys, values)`` repeated every ``period``: C1 and monotone per interval.
 
     ``keys`` (at least one) strictly increase and span less than ``period``. The keys are laid
@@ -226,5 +260,89 @@ def periodic_pchip(
 
     laid = np.concatenate([keys - period, keys, keys + period, keys[:1] + 2.0 * period])
     curve = PchipInterpolator(laid, np.concatenate([values, values, values, values[:1]]))
-    start = float(keys[0])
-    return lambda x: np.asarray(curve(start + (x - start) % period), dtype=np.float64)
+    return RollCurve(ROLL_PERIODIC, float(keys[0]), float(period), np.ascontiguousarray(curve.x),
+                     np.ascontiguousarray(curve.c.T))  # fmt: skip
+
+
+def roll_angles(roll: RollCurve, x: FloatArray) -> FloatArray:
+    """The roll angle at distances ``x`` in [0, length], by scipy's piecewise polynomials."""
+    from scipy.interpolate import PPoly
+
+    curve = PPoly.construct_fast(roll.coefficients.T, roll.breakpoints)
+    if roll.kind == ROLL_HELD:
+        v = np.clip(x, roll.low, roll.high)
+    else:
+        v = roll.low + (x - roll.low) % roll.high
+    return np.asarray(curve(v), dtype=np.float64)
+
+
+# The frame buffer: everything a frame query reads, in one float64 array (one argument for a
+# kernel, as an arc-length table's buffer is). A header of FRAME_HEADER slots (the fields below;
+# counts as exact float64 integers; at FRAME_OFFSETS where each section starts), then the
+# sections of FrameViews in order.
+FRAME_MODE, FRAME_CLOSED, FRAME_LENGTH, FRAME_HOLONOMY, FRAME_THRESHOLD = range(5)
+FRAME_ROLL, FRAME_ROLL_LOW, FRAME_ROLL_HIGH = 5, 6, 7
+FRAME_PIECES, FRAME_NODES, FRAME_ROLL_PIECES = 8, 9, 10
+FRAME_OFFSETS = 11  # ten slots, in the order of FrameViews
+FRAME_HEADER = 21
+ROLL_NONE, ROLL_HELD, ROLL_PERIODIC = 0, 1, 2
+
+
+class FrameViews(NamedTuple):
+    """Views of a frame buffer's sections: ``p`` pieces, ``k`` nodes, ``r`` roll pieces."""
+
+    body: FloatArray  # (3, 3): the body's forward, up and side axes as columns
+    up: FloatArray  # (3,)
+    bounds: FloatArray  # (p, 2)
+    helpers: FloatArray  # (p, 3)
+    series: FloatArray  # (offsets[p],)
+    offsets: FloatArray  # (p + 1,), exact integers
+    nodes: FloatArray  # (k, NODE_WIDTH)
+    steps: FloatArray  # (k - 1, STEP_WIDTH), or (0, STEP_WIDTH) without nodes
+    roll_breakpoints: FloatArray  # (r + 1,), or (0,) without roll
+    roll_coefficients: FloatArray  # (r, 4)
+
+
+def pack_frames(
+    header: tuple[int, bool, float, float, float], views: FrameViews, roll: RollCurve | None
+) -> FloatArray:
+    """One frame buffer: ``header`` (mode, closed, length, holonomy, threshold), then ``views``.
+
+    ``views`` gives each section's contents (its roll sections are taken from ``roll``).
+    """
+    sections = [np.ascontiguousarray(a, dtype=np.float64).reshape(-1) for a in views[:8]]
+    if roll is not None:
+        sections += [roll.breakpoints, roll.coefficients.reshape(-1)]
+    else:
+        sections += [np.empty(0), np.empty(0)]
+    buffer = np.empty(FRAME_HEADER + sum(a.size for a in sections))
+    buffer[:FRAME_HEADER] = 0.0
+    mode, closed, length, holonomy, threshold = header
+    buffer[[FRAME_MODE, FRAME_CLOSED, FRAME_LENGTH, FRAME_HOLONOMY, FRAME_THRESHOLD]] = (
+        mode, float(closed), length, holonomy, threshold,
+    )  # fmt: skip
+    if roll is not None:
+        buffer[[FRAME_ROLL, FRAME_ROLL_LOW, FRAME_ROLL_HIGH]] = roll.kind, roll.low, roll.high
+        buffer[FRAME_ROLL_PIECES] = roll.coefficients.shape[0]
+    buffer[FRAME_PIECES] = views.bounds.shape[0]
+    buffer[FRAME_NODES] = views.nodes.shape[0]
+    start = FRAME_HEADER
+    for k, section in enumerate(sections):
+        buffer[FRAME_OFFSETS + k] = start
+        buffer[start : start + section.size] = section
+        start += section.size
+    return buffer
+
+
+def unpack_frames(buffer: FloatArray) -> FrameViews:
+    """The sections of a frame buffer, as views (read-only if the buffer is)."""
+    pieces, nodes = int(buffer[FRAME_PIECES]), int(buffer[FRAME_NODES])
+    rolls = int(buffer[FRAME_ROLL_PIECES])
+    steps = max(nodes - 1, 0)
+    shapes = [(3, 3), (3,), (pieces, 2), (pieces, 3), (-1,), (pieces + 1,), (nodes, NODE_WIDTH),
+              (steps, STEP_WIDTH), (rolls + 1 if rolls else 0,), (rolls, 4)]  # fmt: skip
+    ends = [*(int(o) for o in buffer[FRAME_OFFSETS + 1 : FRAME_HEADER]), buffer.size]
+    starts = buffer[FRAME_OFFSETS:FRAME_HEADER].astype(int)
+    return FrameViews(
+        *(buffer[a:b].reshape(shape) for a, b, shape in zip(starts, ends, shapes, strict=True))
+    )

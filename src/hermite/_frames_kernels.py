@@ -27,6 +27,7 @@ from hermite._validation import FloatArray
 
 __all__ = [
     "matrix_quaternion",
+    "node_normal",
     "propagate_normals",
     "query_frames",
     "rotate_in_place",
@@ -228,63 +229,73 @@ def query_frames(nodes: FloatArray, steps: FloatArray, mode: int, up: FloatArray
     normal = np.empty(3)
     candidate = np.empty(3)
     world = np.empty((3, 3))
-    last = nodes.shape[0] - 2
     for q in range(d.shape[0]):
-        k = last_row_at_or_before(nodes, NODE_DISTANCE, d[q], last)  # the node at or before d
-        start = nodes[k, NODE_DISTANCE]
-        fraction = (d[q] - start) / (nodes[k + 1, NODE_DISTANCE] - start)
-        node_position = nodes[k, NODE_POSITION : NODE_POSITION + 3]
-        node_tangent = nodes[k, NODE_TANGENT : NODE_TANGENT + 3]
-        node_normal = nodes[k, NODE_NORMAL : NODE_NORMAL + 3]
-        # double reflection from node k to the exact position and tangent (Wang et al. 2008)
-        c1 = 0.0
-        vr = 0.0
-        vt = 0.0
-        for j in range(3):
-            v = positions[q, j] - node_position[j]
-            c1 += v * v
-            vr += v * node_normal[j]
-            vt += v * node_tangent[j]
-        factor = 2.0 / c1 if c1 > 0.0 else 0.0
-        c2 = 0.0
-        projection = 0.0
-        for j in range(3):
-            v = positions[q, j] - node_position[j]
-            reflected = node_normal[j] - factor * vr * v
-            gap = tangents[q, j] - (node_tangent[j] - factor * vt * v)
-            carried[j] = reflected
-            c2 += gap * gap
-            projection += gap * reflected
-        factor2 = 2.0 / c2 if c2 > 0.0 and c1 > 0.0 else 0.0
-        for j in range(3):
-            v = positions[q, j] - node_position[j]
-            gap = tangents[q, j] - (node_tangent[j] - factor * vt * v)
-            carried[j] -= factor2 * projection * gap
-        unit_perpendicular(carried, tangents[q], normal)
-        rotate_in_place(normal, tangents[q], fraction * steps[k, STEP_TWIST])
-        if mode != 0 and steps[k, STEP_EXACT] != 0.0:
-            if mode == 1:  # Frenet: the curvature's direction, on the carried normal's side
-                size = math.sqrt(
-                    curvatures[q, 0] ** 2 + curvatures[q, 1] ** 2 + curvatures[q, 2] ** 2
-                )
-                use = size > threshold
-                if use:
-                    unit_perpendicular(curvatures[q], tangents[q], candidate)
-                    side = candidate[0] * normal[0] + candidate[1] * normal[1]
-                    side += candidate[2] * normal[2]
-                    if side < 0.0:
-                        for j in range(3):
-                            candidate[j] = -candidate[j]
-            else:  # up vector, unless the tangent is parallel to it
-                t = tangents[q]
-                x = t[1] * up[2] - t[2] * up[1]
-                y = t[2] * up[0] - t[0] * up[2]
-                z = t[0] * up[1] - t[1] * up[0]
-                use = math.sqrt(x * x + y * y + z * z) > _PARALLEL
-                if use:
-                    unit_perpendicular(up, t, candidate)
-            if use:
-                for j in range(3):
-                    normal[j] = candidate[j]
+        node_normal(nodes, steps, mode, up, threshold, d[q], positions[q], tangents[q],
+                    curvatures[q], carried, candidate, normal)  # fmt: skip
         rotate_in_place(normal, tangents[q], angles[q])
         store_frame(tangents[q], normal, body, world, frames[q], quaternions[q])
+
+
+@kernel(nogil=True, inline="always")
+def node_normal(nodes: FloatArray, steps: FloatArray, mode: int, up: FloatArray,
+                threshold: float, d: float, position: FloatArray, tangent: FloatArray,
+                curvature: FloatArray, carried: FloatArray, candidate: FloatArray,
+                normal: FloatArray) -> None:  # fmt: skip
+    """The normal of a node mode at distance ``d``, before the roll, into ``normal``.
+
+    The body of :func:`query_frames` for one distance (``carried``, ``candidate``: scratch).
+    """
+    last = nodes.shape[0] - 2
+    k = last_row_at_or_before(nodes, NODE_DISTANCE, d, last)  # the node at or before d
+    start = nodes[k, NODE_DISTANCE]
+    fraction = (d - start) / (nodes[k + 1, NODE_DISTANCE] - start)
+    node_position = nodes[k, NODE_POSITION : NODE_POSITION + 3]
+    node_tangent = nodes[k, NODE_TANGENT : NODE_TANGENT + 3]
+    node_normal = nodes[k, NODE_NORMAL : NODE_NORMAL + 3]
+    # double reflection from node k to the exact position and tangent (Wang et al. 2008)
+    c1 = 0.0
+    vr = 0.0
+    vt = 0.0
+    for j in range(3):
+        v = position[j] - node_position[j]
+        c1 += v * v
+        vr += v * node_normal[j]
+        vt += v * node_tangent[j]
+    factor = 2.0 / c1 if c1 > 0.0 else 0.0
+    c2 = 0.0
+    projection = 0.0
+    for j in range(3):
+        v = position[j] - node_position[j]
+        reflected = node_normal[j] - factor * vr * v
+        gap = tangent[j] - (node_tangent[j] - factor * vt * v)
+        carried[j] = reflected
+        c2 += gap * gap
+        projection += gap * reflected
+    factor2 = 2.0 / c2 if c2 > 0.0 and c1 > 0.0 else 0.0
+    for j in range(3):
+        v = position[j] - node_position[j]
+        gap = tangent[j] - (node_tangent[j] - factor * vt * v)
+        carried[j] -= factor2 * projection * gap
+    unit_perpendicular(carried, tangent, normal)
+    rotate_in_place(normal, tangent, fraction * steps[k, STEP_TWIST])
+    if mode != 0 and steps[k, STEP_EXACT] != 0.0:
+        if mode == 1:  # Frenet: the curvature's direction, on the carried normal's side
+            size = math.sqrt(curvature[0] ** 2 + curvature[1] ** 2 + curvature[2] ** 2)
+            use = size > threshold
+            if use:
+                unit_perpendicular(curvature, tangent, candidate)
+                side = candidate[0] * normal[0] + candidate[1] * normal[1]
+                side += candidate[2] * normal[2]
+                if side < 0.0:
+                    for j in range(3):
+                        candidate[j] = -candidate[j]
+        else:  # up vector, unless the tangent is parallel to it
+            x = tangent[1] * up[2] - tangent[2] * up[1]
+            y = tangent[2] * up[0] - tangent[0] * up[2]
+            z = tangent[0] * up[1] - tangent[1] * up[0]
+            use = math.sqrt(x * x + y * y + z * z) > _PARALLEL
+            if use:
+                unit_perpendicular(up, tangent, candidate)
+        if use:
+            for j in range(3):
+                normal[j] = candidate[j]

@@ -1,4 +1,4 @@
-"""NumPy reference for the frame kernels (:mod:`hermite._frames_kernels`, `_rmf_kernels`).
+"""NumPy reference for the frame kernels: `_frames_kernels`, `_rmf_kernels`, `_frame_query_kernels`.
 
 The same recurrences with the same signatures; only the tests import it.
 """
@@ -9,8 +9,17 @@ import numpy as np
 import numpy.typing as npt
 from numpy.polynomial import chebyshev
 
+from hermite import _arclength_reference
 from hermite._frame_math import (
     EPS,
+    FRAME_CLOSED,
+    FRAME_HOLONOMY,
+    FRAME_LENGTH,
+    FRAME_MODE,
+    FRAME_ROLL,
+    FRAME_ROLL_HIGH,
+    FRAME_ROLL_LOW,
+    FRAME_THRESHOLD,
     FRENET,
     NODE_DISTANCE,
     NODE_NORMAL,
@@ -23,17 +32,22 @@ from hermite._frame_math import (
     ROTATION_MINIMIZING,
     STEP_EXACT,
     STEP_TWIST,
+    RollCurve,
     cross_rows,
     double_reflection,
     matrix_quaternions,
     perpendicular,
+    roll_angles,
     rotate_about,
+    unpack_frames,
 )
 from hermite._quadrature import CC_NODES, CHEB_FROM_VALUES, INTEGRAL_FROM_VALUES, ZERO_SPEED
 from hermite._validation import FloatArray
 
 __all__ = [
     "build_rmf",
+    "orient",
+    "orient_one",
     "propagate_normals",
     "query_frames",
     "query_rmf",
@@ -336,3 +350,63 @@ def build_rmf(
         np.array(offsets, dtype=np.int64),
         stats,
     )
+
+
+def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
+           out: FloatArray) -> int:  # fmt: skip
+    """Body quaternions (and frames) at distances ``d`` (m,) into ``out`` (m, 4) or (m, 13).
+
+    What :meth:`hermite.FrameTable.orientation_by_distance` did before one kernel did it all:
+    the distances wrapped or clamped, the table's parameters and tangents there (points and
+    curvature vectors for the node modes), the holonomy's share and the roll (scipy's PCHIP),
+    then :func:`query_rmf` or :func:`query_frames`. A row of 13 holds the quaternion, then the
+    frame's rows T, N, B. Returns the index of the first bad distance, or -1 (nothing written).
+    """
+    views = unpack_frames(frame)
+    length, closed = float(frame[FRAME_LENGTH]), bool(frame[FRAME_CLOSED])
+    with np.errstate(invalid="ignore"):
+        inside = (d >= 0.0) & (d <= length)
+        x = np.minimum(d % length, length) if closed else np.clip(d, 0.0, length)
+    bad = np.flatnonzero(~np.isfinite(d) | ~(inside | clamp | closed))
+    if bad.size:
+        return int(bad[0])
+    m = d.shape[0]
+    u, tangents = np.empty(m), np.empty((m, 3))
+    _arclength_reference.param_at(table, x, True, u)
+    _arclength_reference.sample(table, x, 1, True, tangents)
+    angles = np.zeros(m)
+    if closed:
+        angles += frame[FRAME_HOLONOMY] * x / length
+    if frame[FRAME_ROLL] != 0.0:
+        roll = RollCurve(int(frame[FRAME_ROLL]), float(frame[FRAME_ROLL_LOW]),
+                         float(frame[FRAME_ROLL_HIGH]), views.roll_breakpoints,
+                         views.roll_coefficients)  # fmt: skip
+        angles += roll_angles(roll, x)
+    frames, quaternions = np.empty((m, 3, 3)), np.empty((m, 4))
+    mode = int(frame[FRAME_MODE])
+    if mode == ROTATION_MINIMIZING:
+        query_rmf(views.bounds, views.helpers, views.series, views.offsets.astype(np.int64), u,
+                  tangents, angles, views.body, frames, quaternions)  # fmt: skip
+    else:
+        positions, curvatures = np.empty((m, 3)), tangents
+        _arclength_reference.sample(table, x, 0, True, positions)
+        if mode == FRENET:
+            curvatures = np.empty((m, 3))
+            _arclength_reference.sample(table, x, 2, True, curvatures)
+        query_frames(views.nodes, views.steps, mode, views.up, float(frame[FRAME_THRESHOLD]), x,
+                     positions, tangents, curvatures, angles, views.body, frames,
+                     quaternions)  # fmt: skip
+    out[:, :4] = quaternions
+    if out.shape[1] == 13:
+        out[:, 4:] = frames.reshape(m, 9)
+    return -1
+
+
+def orient_one(table: FloatArray, frame: FloatArray, d: float, clamp: bool,
+               out: FloatArray) -> bool:  # fmt: skip
+    """:func:`orient` for one distance, into ``out`` (4,); False (nothing written) if bad."""
+    row = np.empty((1, 4))
+    if orient(table, frame, np.array([d]), clamp, row) >= 0:
+        return False
+    out[:] = row[0]
+    return True

@@ -43,7 +43,7 @@ from hermite._kernel_tools import (
 from hermite._quadrature import CC_NODES, INTEGRAL_FROM_VALUES, ZERO_SPEED
 from hermite._validation import FloatArray
 
-__all__ = ["build_rmf", "query_rmf"]
+__all__ = ["build_rmf", "query_rmf", "rmf_angle", "rmf_normal"]
 
 _N_CC = CC_NODES.shape[0]  # Clenshaw-Curtis points of a piece (degree 16)
 _SERIES = INTEGRAL_FROM_VALUES.shape[0]  # Chebyshev coefficients of a piece's angle
@@ -365,21 +365,40 @@ def query_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
     s = np.empty(3)
     normal = np.empty(3)
     world = np.empty((3, 3))
-    last = bounds.shape[0] - 1
     for q in range(u.shape[0]):
-        p = last_row_at_or_before(bounds, 0, u[q], last)  # the last piece starting at or before u
-        span = bounds[p, 1] - bounds[p, 0]
-        x = 2.0 * (u[q] - bounds[p, 0]) / span - 1.0
-        x = min(max(x, -1.0), 1.0)
-        upper, lower = 0.0, 0.0  # Clenshaw
-        base = offsets[p]
-        for k in range(offsets[p + 1] - 1, base, -1):
-            upper, lower = 2.0 * x * upper - lower + series[k], upper
-        angle = x * upper - lower + series[base]
         t = tangents[q]
-        _reference_frame(helpers[p], t, r, s)
-        ca, sa = math.cos(angle), math.sin(angle)
-        for j in range(3):
-            normal[j] = ca * r[j] + sa * s[j]
+        p, angle = rmf_angle(bounds, series, offsets, u[q])
+        rmf_normal(helpers[p], t, angle, r, s, normal)
         rotate_in_place(normal, t, angles[q])
         store_frame(t, normal, body, world, frames[q], quaternions[q])
+
+
+@kernel(nogil=True, inline="always")
+def rmf_angle(bounds: FloatArray, series: FloatArray, offsets: npt.NDArray[np.int64] | FloatArray,
+              u: float) -> tuple[int, float]:  # fmt: skip
+    """The piece at parameter ``u`` and its angle series summed there (Clenshaw).
+
+    ``offsets`` are int64, or exact integers in float64 (a frame buffer's).
+    """
+    p = last_row_at_or_before(bounds, 0, u, bounds.shape[0] - 1)  # the last piece at or before u
+    span = bounds[p, 1] - bounds[p, 0]
+    x = 2.0 * (u - bounds[p, 0]) / span - 1.0
+    x = min(max(x, -1.0), 1.0)
+    upper, lower = 0.0, 0.0
+    base = int(offsets[p])
+    for k in range(int(offsets[p + 1]) - 1, base, -1):
+        upper, lower = 2.0 * x * upper - lower + series[k], upper
+    return p, x * upper - lower + series[base]
+
+
+@kernel(nogil=True, inline="always")
+def rmf_normal(helper: FloatArray, t: FloatArray, angle: float, r: FloatArray, s: FloatArray,
+               normal: FloatArray) -> None:  # fmt: skip
+    """The normal ``cos(angle) R + sin(angle) S`` about the piece's ``helper`` and unit ``t``.
+
+    :func:`query_rmf` before the roll (``r``, ``s``: scratch).
+    """
+    _reference_frame(helper, t, r, s)
+    ca, sa = math.cos(angle), math.sin(angle)
+    for j in range(3):
+        normal[j] = ca * r[j] + sa * s[j]

@@ -50,13 +50,12 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
 from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from hermite import _frame_math, _frames_kernels, _pictures, _rmf_kernels
+from hermite import _frame_math, _frame_query_kernels, _pictures, _rmf_kernels, _threads
 from hermite._attributes import ReadOnly
 from hermite._deprecation import keyword_only_options
 from hermite._frame_math import first_normal, signed_angle
@@ -87,6 +86,7 @@ FRAME_MODES = ("rotation_minimizing", "frenet", "up_vector")
 _PARALLEL = _frame_math.PARALLEL  # |T x up| below this counts as parallel
 _DEFAULT_TOLERANCE = 1e-10  # radians: the default bound on the transported normal's angle error
 _TOLERANCE_RANGE = (1e-12, 1e-2)
+_CHUNK_QUERIES = 65536  # distances per thread at least, as the arc-length table splits them
 
 
 class FrameTable:
@@ -148,9 +148,11 @@ class FrameTable:
     """
 
     __slots__ = (
+        "_arc",
         "_blend",
         "_body",
         "_bounds",
+        "_buffer",
         "_clamp",
         "_closed",
         "_curvature_threshold",
@@ -239,6 +241,21 @@ class FrameTable:
             self._build_pieces(bound)
         else:
             self._build_nodes(bound, turn)
+        self._pack()
+
+    def _pack(self) -> None:
+        """Everything a query reads into one read-only buffer; the arrays become its views."""
+        views = _frame_math.FrameViews(
+            self._body, self._up, self._bounds, self._helpers, self._series,
+            self._offsets.astype(np.float64), self._nodes, self._steps, np.empty(0), np.empty(0),
+        )  # fmt: skip
+        header = (_MODE_CODES[self._mode], self._closed, self._length, self._holonomy,
+                  self._curvature_threshold or 0.0)  # fmt: skip
+        self._buffer = read_only(_frame_math.pack_frames(header, views, self._roll))
+        packed = _frame_math.unpack_frames(self._buffer)
+        self._body, self._up, self._bounds, self._helpers = packed[:4]
+        self._series, self._nodes, self._steps = packed.series, packed.nodes, packed.steps
+        self._arc = self._table._buffer  # the kernels read the arc-length table's buffer
 
     def _build_nodes(self, tolerance: float, max_turn: float | None) -> None:
         nodes = build_nodes(
@@ -257,7 +274,7 @@ class FrameTable:
 
     def _roll_spline(
         self, roll: tuple[npt.ArrayLike, npt.ArrayLike] | None
-    ) -> Callable[[FloatArray], FloatArray] | None:
+    ) -> _frame_math.RollCurve | None:
         """The roll angle by distance: monotone cubic keys, held outside them (see roll)."""
         if roll is None:
             return None
@@ -367,11 +384,7 @@ class FrameTable:
     @property
     def nbytes(self) -> int:
         """Bytes of the arrays this frame table holds (not counting its arc-length table)."""
-        arrays = (
-            self._bounds, self._helpers, self._series, self._offsets, self._nodes, self._steps,
-            self._body, self._up,
-        )  # fmt: skip
-        return sum(int(a.nbytes) for a in arrays)
+        return int(self._buffer.nbytes + self._offsets.nbytes)
 
     @property
     def node_distances(self) -> FloatArray:
@@ -404,8 +417,8 @@ class FrameTable:
         tangent, normal, binormal : ndarray, shape (..., 3)
             A right-handed orthonormal frame at each distance, roll included.
         """
-        frames, _, shape = self._query(d, out_of_range)
-        tangents, normals, binormals = (frames[:, k].reshape(*shape, 3) for k in range(3))
+        out, shape = self._query(d, out_of_range, 13)  # each quaternion, then T, N, B
+        tangents, normals, binormals = (out[:, k : k + 3].reshape(*shape, 3) for k in (4, 7, 10))
         return tangents, normals, binormals
 
     def orientation_by_distance(
@@ -427,74 +440,40 @@ class FrameTable:
             canonical sign (``w >= 0``); :func:`hermite.quaternion.sign_continuous` makes a
             sampled sequence sign-continuous for engines that interpolate the components.
         """
-        _, quaternions, shape = self._query(d, out_of_range)
+        if type(d) is float:  # one distance from game code: one kernel call, one array
+            clamp = self._clamp
+            if out_of_range is not None:
+                clamp = check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp"
+            out = np.empty(4)
+            if _frame_query_kernels.orient_one(self._arc, self._buffer, d, clamp, out):
+                return out
+        quaternions, shape = self._query(d, out_of_range, 4)  # a bad scalar raises here
         return quaternions.reshape(*shape, 4)
 
     def _query(
-        self, d: npt.ArrayLike, out_of_range: OutOfRange | None
-    ) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
-        """Frames (m, 3, 3), quaternions (m, 4) and the shape of ``d``, by the query kernel.
+        self, d: npt.ArrayLike, out_of_range: OutOfRange | None, width: int
+    ) -> tuple[FloatArray, tuple[int, ...]]:
+        """Rows (m, width) by the query kernel, and the shape of ``d``.
 
-        From the node before each distance: one double-reflection step to the exact tangent
-        there, that step's twist in proportion (zero for rotation-minimizing frames), the
-        mode's own normal where its rule holds, then the roll and the holonomy's share.
+        Each row is a quaternion (width 4), or a quaternion and the rows T, N, B (width 13). The
+        kernel, per distance: its parameter and the exact tangent there; from the piece (or the
+        node) before it, the mode's normal (see the module notes); then the roll and the
+        holonomy's share, and the body's quaternion.
         """
-        table = self._table
         clamp = self._clamp
         if out_of_range is not None:
             clamp = check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp"
-        if type(d) is float and math.isfinite(d):  # one distance from game code: scalar paths
-            if not (clamp or self._closed or 0.0 <= d <= self._length):
-                self._raise_outside(np.array([d]))
-            x = (
-                min(d % self._length, self._length)
-                if self._closed
-                else min(max(d, 0.0), self._length)
-            )
-            shape: tuple[int, ...] = ()
-            flat = np.array([x])
-            positions = table.sample_by_distance(x).reshape(1, 3)
-            tangents = table.sample_by_distance(x, nu=1).reshape(1, 3)
-            curvatures = (
-                table.sample_by_distance(x, nu=2).reshape(1, 3)
-                if self._mode == "frenet"
-                else tangents
-            )
-        else:
-            distances = as_float_array(d, "d")
-            shape, flat = distances.shape, distances.reshape(-1)
-            if self._closed:
-                flat = np.minimum(flat % self._length, self._length)
-            else:
-                if not clamp:
-                    self._raise_outside(flat)
-                flat = np.clip(flat, 0.0, self._length)
-            positions = table.sample_by_distance(flat)
-            tangents = table.sample_by_distance(flat, nu=1)
-            curvatures = (
-                table.sample_by_distance(flat, nu=2) if self._mode == "frenet" else tangents
-            )
-        angles = np.zeros(flat.shape)
-        if self._mode == "rotation_minimizing":
-            params = table._u_at(flat)
-        if self._closed:
-            angles += self._holonomy * flat / self._length
-        if self._roll is not None:
-            angles += self._roll(flat)
-        frames = np.empty((flat.size, 3, 3))
-        quaternions = np.empty((flat.size, 4))
-        if self._mode == "rotation_minimizing":
-            _rmf_kernels.query_rmf(
-                self._bounds, self._helpers, self._series, self._offsets, params, tangents, angles,
-                self._body, frames, quaternions,
-            )  # fmt: skip
-            return frames, quaternions, shape
-        _frames_kernels.query_frames(
-            self._nodes, self._steps, _MODE_CODES[self._mode], self._up,
-            self._curvature_threshold or 0.0, flat, positions, tangents, curvatures, angles,
-            self._body, frames, quaternions,
+        distances = as_float_array(d, "d")
+        flat = distances.reshape(-1)
+        out = np.empty((flat.size, width))
+        arc, buffer = self._arc, self._buffer
+        bad = _threads.in_parallel(
+            lambda d, o: _frame_query_kernels.orient(arc, buffer, d, clamp, o),
+            flat, out, _CHUNK_QUERIES,
         )  # fmt: skip
-        return frames, quaternions, shape
+        if bad >= 0:
+            self._raise_outside(flat)
+        return out, distances.shape
 
     def transform_by_distance(
         self, d: npt.ArrayLike, out_of_range: OutOfRange | None = None
