@@ -43,7 +43,8 @@ LAYERS: list[tuple[str, list[str]]] = [
     (
         "orientation",
         [
-            "quaternion", "_frames_kernels", "_rmf_kernels", "_frames_reference", "_frame_nodes",
+            "quaternion", "_frames_kernels", "_rmf_kernels", "_frame_query_kernels",
+            "_frames_reference", "_frame_nodes",
             "frames", "orientation", "engines", "gltf",
         ],
     ),
