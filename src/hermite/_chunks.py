@@ -23,7 +23,6 @@ Every array a chunk holds is read-only.
 
 from __future__ import annotations
 
-import bisect
 import itertools
 from collections.abc import Callable
 from typing import NamedTuple
@@ -225,7 +224,7 @@ class Chunks:
     """A curve as chunks of segments, with the first segment and distance of every chunk."""
 
     __slots__ = (
-        "_starts_list", "certified", "chunks", "closed", "counts", "dim", "lengths", "live",
+        "certified", "chunks", "closed", "counts", "dim", "lengths", "live",
         "offsets", "samples", "size", "starts", "tail", "tolerance",
     )  # fmt: skip
 
@@ -251,9 +250,10 @@ class Chunks:
         self.counts, self.lengths = read_only(counts), read_only(lengths)
         self.starts = read_only(np.concatenate([[0], np.cumsum(counts)]))
         self.offsets = read_only(np.concatenate([[0.0], np.cumsum(lengths)]))
-        self._starts_list = self.starts.tolist()
-        live = np.flatnonzero(lengths > 0.0)
-        self.live = int(live[-1]) if live.size else 0  # the last chunk with a length
+        live = len(chunks) - 1
+        while live > 0 and lengths[live] == 0.0:
+            live -= 1
+        self.live = live  # the last chunk with a length
 
     @classmethod
     def build(
@@ -294,7 +294,7 @@ class Chunks:
 
     @property
     def n_segments(self) -> int:
-        return int(self._starts_list[-1])
+        return int(self.starts[-1])
 
     @property
     def length(self) -> float:
@@ -302,14 +302,15 @@ class Chunks:
 
     def chunk_of(self, segment: int) -> int:
         """The chunk holding ``segment`` (the last chunk for ``n_segments``)."""
-        return min(bisect.bisect_right(self._starts_list, segment) - 1, len(self.chunks) - 1)
+        found = int(np.searchsorted(self.starts, segment, side="right")) - 1
+        return min(found, len(self.chunks) - 1)
 
     def point(self, index: int) -> FloatArray:
         """Point ``index`` (in ``[0, n_points)``)."""
         if self.tail is not None and index == self.n_segments:
             return self.tail
         c = self.chunk_of(index)
-        point: FloatArray = self.chunks[c].points[index - self._starts_list[c]]
+        point: FloatArray = self.chunks[c].points[index - int(self.starts[c])]
         return point
 
     def points(self) -> FloatArray:
@@ -344,13 +345,13 @@ class Chunks:
         """
         ci = self.chunk_of(first)
         cj = self.chunk_of(stop - 1) if stop > first else ci
-        starts = self._starts_list
+        starts = self.starts
         fresh = measure(coefficients, points, tangents, self.samples, self.tolerance)
         low, high = ci, cj + 1  # the chunks replaced
         pieces = [
-            self.chunks[ci].piece(0, first - starts[ci]),
+            self.chunks[ci].piece(0, first - int(starts[ci])),
             fresh,
-            self.chunks[cj].piece(stop - starts[cj], self.chunks[cj].n_segments),
+            self.chunks[cj].piece(stop - int(starts[cj]), self.chunks[cj].n_segments),
         ]
         total = sum(piece.n_segments for piece in pieces)
         if total < self.size // 2 and len(self.chunks) > high - low:  # short: take a neighbour
@@ -421,8 +422,8 @@ class Chunks:
 
     def _by_distance(self, d: FloatArray) -> tuple[npt.NDArray[np.intp], FloatArray]:
         """Chunk and distance within it of each distance in ``[0, length]``."""
-        chunk = np.searchsorted(self.offsets, d, side="right") - 1
-        np.clip(chunk, 0, self.live, out=chunk)  # past the end: the last chunk with a length
+        chunk = np.searchsorted(self.offsets, d, side="right") - 1  # d >= 0: chunk >= 0
+        np.minimum(chunk, self.live, out=chunk)  # past the end: the last chunk with a length
         return chunk, d - self.offsets[chunk]
 
     def param_at(self, d: FloatArray) -> FloatArray:
@@ -432,7 +433,7 @@ class Chunks:
         for c, rows in self._groups(chunk):
             part = np.empty(rows.shape[0])
             _kernels.param_at(self.chunks[c].buffer, np.ascontiguousarray(local[rows]), True, part)
-            out[rows] = part + self._starts_list[c]
+            out[rows] = part + self.starts[c]
         return out
 
     def sample(self, d: FloatArray, nu: int, dim: int) -> FloatArray:
@@ -448,8 +449,8 @@ class Chunks:
 
     def distance_at(self, u: FloatArray) -> FloatArray:
         """Distances at flat parameters ``u`` already in ``[0, n_segments]`` (``< n`` if closed)."""
-        chunk = np.searchsorted(self.starts, u, side="right") - 1
-        np.clip(chunk, 0, len(self.chunks) - 1, out=chunk)
+        chunk = np.searchsorted(self.starts, u, side="right") - 1  # u >= 0: chunk >= 0
+        np.minimum(chunk, len(self.chunks) - 1, out=chunk)
         local = u - self.starts[chunk]
         out = np.empty(u.shape[0])
         for c, rows in self._groups(chunk):

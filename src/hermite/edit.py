@@ -299,7 +299,7 @@ class EditablePath:
         if type(nu) is tuple or type(nu) is list:
             orders = [check_derivative_order(order, max_order=2) for order in nu]
             return tuple(self.sample_by_distance(d, order, out_of_range) for order in orders)
-        order = check_derivative_order(nu, max_order=2)
+        order = nu if type(nu) is int and 0 <= nu <= 2 else check_derivative_order(nu, 2)
         if self._chunks is None:
             return self.table.sample_by_distance(d, order, out_of_range)
         flat, shape = self._distances(d, out_of_range)
@@ -351,7 +351,7 @@ class EditablePath:
                     f"`d` must lie in [0, {length!r}] on this open curve with "
                     f"out_of_range='error', got {float(flat[index])!r} at index {where}"
                 )
-        return np.clip(flat, 0.0, length), distances.shape
+        return np.minimum(np.maximum(flat, 0.0), length), distances.shape
 
     # -- edits ---------------------------------------------------------------------------------
 
