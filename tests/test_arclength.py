@@ -17,6 +17,7 @@ import hermite
 import hermite.arclength
 from arclength_truth import EPS, Truth, speed_minima
 from hermite import ArcLengthTable, HermiteSpline, catmull_rom, frame_table
+from hermite._quadrature import INVERSE_ORDER
 from strategies import cached_tables, separated_points
 
 TOLERANCES = (1e-6, 1e-10, 1e-12)
@@ -1156,3 +1157,15 @@ def test_several_orders_split_over_threads_as_one_call(monkeypatch):
     places, tangents = table.sample_by_distance(d, nu=(0, 1))
     np.testing.assert_array_equal(places, table.sample_by_distance(d))
     np.testing.assert_array_equal(tangents, table.sample_by_distance(d, nu=1))
+
+
+@pytest.mark.parametrize("options", [{"samples_per_segment": 8}, {"tolerance": 1e-10}])
+def test_nbytes_counts_every_array_the_table_holds(options):
+    spline = catmull_rom(np.random.default_rng(3).uniform(0, 10, (9, 3)))
+    table = ArcLengthTable(spline, **options)
+    n, m, dim = spline.n_segments, table.n_intervals, spline.dim
+    order = 0 if "samples_per_segment" in options else INVERSE_ORDER
+    # header, coefficients, two node arrays, inverse rows, buckets, first intervals
+    buffer = 16 + n * 4 * dim + 2 * (m + 1) + m * order + (m + 1) + (n + 1)
+    stats = 3 * n if order else 0  # a certified table's build statistics per segment
+    assert table.nbytes == 8 * (buffer + n + stats)

@@ -25,6 +25,7 @@ from hermite import _arclength_build_kernels as build_kernels
 from hermite import _arclength_kernels as kernels
 from hermite import _arclength_reference as reference
 from hermite import _closest_kernels as closest_kernels
+from hermite import _closest_near_kernels as near_kernels
 from hermite import _table_layout as layout
 from hermite._quadrature import CHEB_FROM_VALUES, EPS, INVERSE_ORDER, ROUGH_CHORDS
 from hermite._spline_reference import locate_segments
@@ -34,7 +35,7 @@ TOLERANCES = (1e-6, 1e-10, 1e-12)
 SEEDS = range(8)
 
 IMPLEMENTATIONS = twins.implementations(
-    [build_kernels, kernels],
+    [build_kernels, kernels, near_kernels],
     reference,
     ["chord_nodes", "build_certified", "bucket_starts", "param_at", "sample", "sample_one",
      "distance_at", "closest_near", "closest_near_one"],
@@ -451,6 +452,57 @@ def test_param_at(implementation, seed):
             assert np.all((got >= 0.0) & (got <= spline.n_segments))
             if clamp:  # (d is on the curve: both answer the same)
                 check_param_truth(Table(name, buffer, tolerance), d, got, seed)
+
+
+def one_at_a_time(buffer, d):
+    """Parameters and points at distances on the curve, one distance per call: the functions
+    a batch's blocks must equal bit for bit."""
+    views = layout.unpack(buffer)
+    scale = float(buffer[layout.BUCKET_SCALE])
+    args = (views.buckets, scale, views.u_nodes, views.s_nodes)
+    if views.inverse.shape[1] == 0:
+        u = [kernels._param_linear(*args, float(x)) for x in d]
+    else:
+        u = [kernels._param_chebyshev(*args, views.inverse, float(x)) for x in d]
+    points = np.empty((d.size, int(buffer[layout.DIM])))
+    for q, x in enumerate(d):
+        kernels.sample_one(buffer, float(x), 0, points[q])
+    return np.array(u), points
+
+
+@pytest.mark.parametrize("seed", [*SEEDS[:4], "repeated"])
+def test_blocks_equal_one_distance_at_a_time(implementation, seed):
+    """param_at and sample work in blocks (sorted runs within one interval read its inverse
+    row once); every answer equals the one-distance functions' bit for bit, in any order."""
+    if implementation.param_at is reference.param_at:
+        pytest.skip("the NumPy twin is checked against the kernels to rounding, not bits")
+    spline = spline_of(seed) if seed != "repeated" else catmull_rom(
+        [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 0.0], [2.0, 1.0], [2.0, 1.0], [0.0, 3.0]]
+    )  # fmt: skip
+    rng = np.random.default_rng(7)
+    builders = [(name, buffer) for name, buffer, _ in tables(seed)] if seed != "repeated" else [
+        ("chord16", chord_buffer(spline, 16, build_kernels.bucket_starts)),
+        ("certified", layout.pack(spline.coefficients, *_certified_parts(spline),
+                                  spline.closed, True, build_kernels.bucket_starts)),
+    ]  # fmt: skip
+    for name, buffer in builders:
+        length = length_of(buffer)
+        s_nodes = layout.unpack(buffer).s_nodes
+        scattered = np.clip(np.concatenate([rng.uniform(0, length, 300), s_nodes]), 0, length)
+        narrow = np.sort(rng.uniform(0.3, 0.30001, 600)) * length  # blocks in one interval
+        d = np.concatenate([scattered, np.sort(scattered), narrow, narrow[::-1], [length] * 300])
+        wrapped = np.minimum(d % length, length) if spline.closed else d  # as the batch wraps
+        u_one, points_one = one_at_a_time(buffer, wrapped)
+        u, points = np.empty(d.size), np.empty((d.size, spline.dim))
+        assert implementation.param_at(buffer, d, True, u) == -1
+        assert implementation.sample(buffer, d, 0, True, points) == -1
+        np.testing.assert_array_equal(u, u_one, err_msg=name)
+        np.testing.assert_array_equal(points, points_one, err_msg=name)
+
+
+def _certified_parts(spline):
+    u_nodes, s_nodes, inverse, _ = build_kernels.build_certified(spline.coefficients, 1e-10)
+    return u_nodes, s_nodes, inverse, segment_first(u_nodes, spline.n_segments)
 
 
 @pytest.mark.parametrize("seed", SEEDS)

@@ -131,8 +131,10 @@ def warm_up(progress: Callable[[int, int, str], object] | None = None) -> None:
         for nu in (0, 1, 2):
             table.sample_by_distance(0.5, nu=nu)
             table.sample_by_distance(np.array([0.25, 0.5]), nu=nu)
+        table.sample_by_distance(np.array([0.25, 0.5]), nu=(0, 1, 2))
         table.param_at([0.5])
         table.distance_at([0.5])
+        table.closest_distance([0.5, 0.5, 0.0], near=0.5, window=0.5)
     for mode in ("rotation_minimizing", "up_vector"):  # the angle pieces; the node kernels
         frames = FrameTable(ArcLengthTable(path), mode=mode)
         frames.transform_by_distance([0.5, 1.0])

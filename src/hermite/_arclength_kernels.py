@@ -6,8 +6,10 @@ Within interval ``j``, ``sigma = (s - s_j) / (s_{j+1} - s_j)`` in [0, 1] maps to
 linearly (chord tables, ``inverse`` of width 0) or through the interval's Chebyshev series
 (certified tables).
 
-Small helpers that take arrays are inlined (``inline="always"``): a call between jitted
-functions that passes arrays costs reference-count updates, which dominate a short query.
+Reference counts rule a short query: each call between jitted functions that passes arrays,
+and each array taken by an inlined helper (``inline="always"``) that loops, costs two calls per
+array (numba cannot prune them across loops): 24 ns a distance for locate_interval against 7 ns
+written out. So the query loops write such bodies out and inline only helpers without loops.
 """
 
 from __future__ import annotations
@@ -17,7 +19,6 @@ import math
 import numba as nb
 import numpy as np
 
-from hermite._closest_kernels import range_search
 from hermite._jit import kernel, readonly_array
 from hermite._kernel_tools import speed
 from hermite._quadrature import GL_NODES, GL_WEIGHTS, INVERSE_ORDER, ZERO_SPEED
@@ -37,8 +38,6 @@ from hermite._table_layout import (
 from hermite._validation import FloatArray
 
 __all__ = [
-    "closest_near",
-    "closest_near_one",
     "distance_at",
     "locate_interval",
     "param_at",
@@ -81,17 +80,22 @@ def locate_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray, d: f
     bucket = int(d * scale)
     bucket = min(max(bucket, 0), n_buckets - 1)
     low = int(buckets[bucket])
-    high = int(buckets[bucket + 1])
     while low > 0 and s_nodes[low] > d:  # rounding in the bucket index
         low -= 1
-    while high < m - 1 and s_nodes[high + 1] <= d:
-        high += 1
-    while low < high:
-        middle = (low + high + 1) >> 1
-        if s_nodes[middle] <= d:
-            low = middle
-        else:
-            high = middle - 1
+    # Most buckets hold at most one more interval start: one step as a select, not a branch
+    # (random distances mispredict a branch here half the time), then search only if needed.
+    step = min(low + 1, m - 1)
+    low = step if s_nodes[step] <= d else low
+    if low < m - 1 and s_nodes[low + 1] <= d:
+        high = max(int(buckets[bucket + 1]), low + 1)
+        while high < m - 1 and s_nodes[high + 1] <= d:
+            high += 1
+        while low < high:
+            middle = (low + high + 1) >> 1
+            if s_nodes[middle] <= d:
+                low = middle
+            else:
+                high = middle - 1
     while low > 0 and s_nodes[low + 1] == s_nodes[low]:  # a point: use the interval before,
         low -= 1  # which ends here and has a tangent
     return low
@@ -128,6 +132,25 @@ def _param_linear(buckets: FloatArray, scale: float, u_nodes: FloatArray, s_node
 
 
 @kernel(nogil=True, inline="always")
+def _clenshaw(row: FloatArray, sigma: float) -> float:
+    """A certified interval's normalised parameter at normalised distance ``sigma`` in [0, 1].
+
+    Clenshaw on the interval's Chebyshev row, of fixed degree; clamped to [-1, 1] and exact at
+    the interval's ends, so a node's distance gives the node's parameter (a select, not an
+    early return, which slows the query loops by a third).
+    """
+    y = 2.0 * sigma - 1.0
+    upper = 0.0
+    lower = 0.0
+    for k in range(INVERSE_ORDER - 1, 0, -1):
+        temp = 2.0 * y * upper - lower + row[k]
+        lower = upper
+        upper = temp
+    x = y * upper - lower + row[0]
+    return -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
+
+
+@kernel(nogil=True, inline="always")
 def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
                      s_nodes: FloatArray, inverse: FloatArray, d: float) -> float:  # fmt: skip
     """Parameter at distance ``d`` in a certified table: the interval's Chebyshev inverse."""
@@ -135,18 +158,7 @@ def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
     start = u_nodes[j]
     span = s_nodes[j + 1] - s_nodes[j]
     sigma = (d - s_nodes[j]) / span if span > 0.0 else 0.0
-    # Clenshaw on row j, of fixed degree and indexed in place: a row view costs more here
-    y = 2.0 * sigma - 1.0
-    upper = 0.0
-    lower = 0.0
-    for k in range(INVERSE_ORDER - 1, 0, -1):
-        temp = 2.0 * y * upper - lower + inverse[j, k]
-        lower = upper
-        upper = temp
-    x = y * upper - lower + inverse[j, 0]
-    # clamped, and exact at the interval's ends: a node's distance gives the node's parameter
-    # (a select, not an early return, which slows the query loops by a third)
-    x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
+    x = _clenshaw(inverse[j], sigma)
     return start + 0.5 * (u_nodes[j + 1] - start) * (x + 1.0)
 
 
@@ -213,31 +225,111 @@ def _evaluate_by_distance(
         out[row, j] = (second[j] - dot / squared * first[j]) / squared
 
 
-# The parameter loops come in pairs, one per kind of table: a loop whose body holds both
-# kinds, even behind a loop-invariant branch, measured about twice as slow as either.
+# Queries run in blocks of _BLOCK distances, a pass at a time, so that the compiler overlaps and
+# vectorises them. A block of sorted distances within one interval (most blocks of sorted input)
+# is found from its ends alone, and its inverse row is then a constant of a vectorised loop.
+# The results are those of the one-distance functions above, bit for bit.
+_BLOCK = 256
+
+
+@kernel(nogil=True, inline="always")
+def _guess_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray,
+                    d: float) -> tuple[int, bool]:  # fmt: skip
+    """:func:`locate_interval`'s answer in its usual case, and whether it is its answer.
+
+    The usual case: the bucket holds at most one more interval start, and no point interval.
+    Selects rather than branches, which mispredict for random distances.
+    """
+    m = s_nodes.shape[0] - 1
+    bucket = min(max(int(d * scale), 0), buckets.shape[0] - 2)
+    low = int(buckets[bucket])
+    low = low - 1 if (low > 0 and s_nodes[low] > d) else low
+    step = min(low + 1, m - 1)
+    low = step if s_nodes[step] <= d else low
+    unsettled = (low > 0 and (s_nodes[low] > d or s_nodes[low + 1] == s_nodes[low])) or (
+        low < m - 1 and s_nodes[low + 1] <= d
+    )
+    return low, not unsettled
 
 
 @kernel(nogil=True)
-def _param_at_linear(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
-    _, u_nodes, s_nodes, _, buckets, _ = _unpack(buffer)
-    scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
-    for q in range(d.shape[0]):
-        x = _wrap(d[q], length, closed, clamp)
-        if math.isnan(x):
-            return q
-        out[q] = _param_linear(buckets, scale, u_nodes, s_nodes, x)
-    return -1
+def _settled_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray, d: float) -> int:
+    """:func:`locate_interval` as a call, for the few distances :func:`_guess_interval` misses."""
+    return locate_interval(buckets, scale, s_nodes, d)
 
 
 @kernel(nogil=True)
-def _param_at_chebyshev(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
-    _, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
-    scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
-    for q in range(d.shape[0]):
-        x = _wrap(d[q], length, closed, clamp)
+def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatArray,
+                      buckets: FloatArray, scale: float, length: float, closed: bool,
+                      clamp: bool, d: FloatArray, intervals: np.ndarray, sigmas: FloatArray,
+                      out: FloatArray) -> int:  # fmt: skip
+    """Parameters at the distances ``d`` into ``out``: the index of the first bad one, or -1.
+
+    ``intervals`` and ``sigmas`` are scratch of at least ``d.shape[0]`` entries.
+    """
+    count = d.shape[0]
+    ordered = True
+    for p in range(count):
+        x = _wrap(d[p], length, closed, clamp)
         if math.isnan(x):
-            return q
-        out[q] = _param_chebyshev(buckets, scale, u_nodes, s_nodes, inverse, x)
+            return p
+        sigmas[p] = x
+        ordered = ordered and (p == 0 or sigmas[p - 1] <= x)
+    j, settled = _guess_interval(buckets, scale, s_nodes, sigmas[0])
+    if not settled:
+        j = _settled_interval(buckets, scale, s_nodes, sigmas[0])
+    if ordered and j < s_nodes.shape[0] - 2 and sigmas[count - 1] < s_nodes[j + 1]:
+        # every distance in interval j: its nodes and inverse row are constants of the loops
+        s_start = s_nodes[j]
+        span = s_nodes[j + 1] - s_start
+        start = u_nodes[j]
+        if inverse.shape[1] == 0:
+            for p in range(count):
+                sigma = (sigmas[p] - s_start) / span if span > 0.0 else 0.0
+                out[p] = start + (u_nodes[j + 1] - start) * sigma
+            return -1
+        width = 0.5 * (u_nodes[j + 1] - start)
+        for p in range(count):  # _clenshaw, written out
+            sigma = (sigmas[p] - s_start) / span if span > 0.0 else 0.0
+            y = 2.0 * sigma - 1.0
+            upper = 0.0
+            lower = 0.0
+            for k in range(INVERSE_ORDER - 1, 0, -1):
+                temp = 2.0 * y * upper - lower + inverse[j, k]
+                lower = upper
+                upper = temp
+            x = y * upper - lower + inverse[j, 0]
+            x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
+            out[p] = start + width * (x + 1.0)
+        return -1
+    for p in range(count):
+        x = sigmas[p]
+        j, settled = _guess_interval(buckets, scale, s_nodes, x)
+        if not settled:
+            j = _settled_interval(buckets, scale, s_nodes, x)
+        intervals[p] = j
+        span = s_nodes[j + 1] - s_nodes[j]
+        sigmas[p] = (x - s_nodes[j]) / span if span > 0.0 else 0.0
+    if inverse.shape[1] == 0:  # a chord table: linear
+        for p in range(count):
+            j = intervals[p]
+            start = u_nodes[j]
+            out[p] = start + (u_nodes[j + 1] - start) * sigmas[p]
+        return -1
+    for p in range(count):  # _clenshaw, written out
+        j = intervals[p]
+        sigma = sigmas[p]
+        y = 2.0 * sigma - 1.0
+        upper = 0.0
+        lower = 0.0
+        for k in range(INVERSE_ORDER - 1, 0, -1):
+            temp = 2.0 * y * upper - lower + inverse[j, k]
+            lower = upper
+            upper = temp
+        x = y * upper - lower + inverse[j, 0]
+        x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
+        start = u_nodes[j]
+        out[p] = start + 0.5 * (u_nodes[j + 1] - start) * (x + 1.0)
     return -1
 
 
@@ -247,9 +339,16 @@ def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) ->
 
     A distance is bad when it is not finite or, without ``clamp``, outside an open curve.
     """
-    if buffer[ORDER] == 0:
-        return _param_at_linear(buffer, d, clamp, out)
-    return _param_at_chebyshev(buffer, d, clamp, out)
+    _, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
+    scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
+    intervals, sigmas = np.empty(_BLOCK, dtype=np.int64), np.empty(_BLOCK)
+    for first in range(0, d.shape[0], _BLOCK):
+        stop = min(first + _BLOCK, d.shape[0])
+        bad = _block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed, clamp,
+                                d[first:stop], intervals, sigmas, out[first:stop])  # fmt: skip
+        if bad >= 0:
+            return first + bad
+    return -1
 
 
 @kernel(nogil=True)
@@ -282,35 +381,93 @@ def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatAr
     Returns the index of the first distance that is not finite (or, without ``clamp``, outside
     an open curve), or -1 when all were answered.
     """
-    # Two passes, parameters then points: measured faster than one loop doing both.
-    u = np.empty(d.shape[0])
-    bad = param_at(buffer, d, clamp, u)
-    if bad >= 0:
-        return bad
-    coefficients = _unpack(buffer)[0]
-    if nu == 0:
-        _positions(coefficients, u, buffer[CLOSED] != 0.0, out)
-    else:
-        _derivatives_by_distance(coefficients, u, nu, buffer[CLOSED] != 0.0, out)
+    coefficients, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
+    scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
+    n_segments, _, dim = coefficients.shape
+    intervals, sigmas, u = np.empty(_BLOCK, dtype=np.int64), np.empty(_BLOCK), np.empty(_BLOCK)
+    first_scratch, second_scratch = np.empty(dim), np.empty(dim)
+    for first in range(0, d.shape[0], _BLOCK):
+        count = min(_BLOCK, d.shape[0] - first)
+        bad = _block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed,
+                                clamp, d[first : first + count], intervals, sigmas, u)  # fmt: skip
+        if bad >= 0:
+            return first + bad
+        if nu != 0:
+            for p in range(count):
+                _evaluate_by_distance(coefficients, u[p], nu, closed, out, first + p,
+                                      first_scratch, second_scratch)  # fmt: skip
+            continue
+        for p in range(count):
+            segment, t = locate_segment(u[p], n_segments, closed)
+            for j in range(dim):
+                value = coefficients[segment, 3, j] * t + coefficients[segment, 2, j]
+                value = value * t + coefficients[segment, 1, j]
+                out[first + p, j] = value * t + coefficients[segment, 0, j]
     return -1
+
+
+@kernel(nogil=True, inline="always")
+def _buffer_param(buffer: FloatArray, d: float) -> float:
+    """:func:`_param_linear` or :func:`_param_chebyshev` at one distance, bit for bit.
+
+    Indexed into the buffer by offset: views of its sections cost reference-count calls.
+    """
+    m, order = int(buffer[N_INTERVALS]), int(buffer[ORDER])
+    u_nodes, s_nodes = int(buffer[OFFSETS + 1]), int(buffer[OFFSETS + 2])
+    inverse, buckets = int(buffer[OFFSETS + 3]), int(buffer[OFFSETS + 4])
+    bucket = min(max(int(d * buffer[BUCKET_SCALE]), 0), int(buffer[N_BUCKETS]) - 1)
+    low, high = int(buffer[buckets + bucket]), int(buffer[buckets + bucket + 1])
+    while low > 0 and buffer[s_nodes + low] > d:  # as in locate_interval
+        low -= 1
+    while high < m - 1 and buffer[s_nodes + high + 1] <= d:
+        high += 1
+    while low < high:
+        middle = (low + high + 1) >> 1
+        if buffer[s_nodes + middle] <= d:
+            low = middle
+        else:
+            high = middle - 1
+    while low > 0 and buffer[s_nodes + low + 1] == buffer[s_nodes + low]:
+        low -= 1
+    start = buffer[u_nodes + low]
+    span = buffer[s_nodes + low + 1] - buffer[s_nodes + low]
+    sigma = (d - buffer[s_nodes + low]) / span if span > 0.0 else 0.0
+    if order == 0:
+        return start + (buffer[u_nodes + low + 1] - start) * sigma
+    row = inverse + low * order  # _clenshaw, written out
+    y = 2.0 * sigma - 1.0
+    upper = 0.0
+    lower = 0.0
+    for k in range(INVERSE_ORDER - 1, 0, -1):
+        temp = 2.0 * y * upper - lower + buffer[row + k]
+        lower = upper
+        upper = temp
+    x = y * upper - lower + buffer[row]
+    x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
+    return start + 0.5 * (buffer[u_nodes + low + 1] - start) * (x + 1.0)
 
 
 @kernel(nb.void(readonly_array(1), nb.float64, nb.int64, nb.float64[::1]), nogil=True)
 def sample_one(buffer: FloatArray, d: float, nu: int, out: FloatArray) -> None:
     """One already validated distance in [0, length]: the scalar fast path of :func:`sample`."""
-    coefficients, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
-    scale = buffer[BUCKET_SCALE]
-    if buffer[ORDER] == 0:
-        u = _param_linear(buckets, scale, u_nodes, s_nodes, d)
-    else:
-        u = _param_chebyshev(buckets, scale, u_nodes, s_nodes, inverse, d)
+    u = _buffer_param(buffer, d)
+    if nu == 0:  # the position: locate_segment and Horner, on the buffer's coefficients
+        n_segments, dim = int(buffer[N_SEGMENTS]), int(buffer[DIM])
+        if buffer[CLOSED] != 0.0:
+            u = u % n_segments
+        segment = 0 if u < 1.0 else (n_segments - 1 if u >= n_segments - 1 else int(u))
+        t = u - segment
+        base = int(buffer[OFFSETS]) + segment * 4 * dim
+        for j in range(dim):
+            value = buffer[base + 3 * dim + j] * t + buffer[base + 2 * dim + j]
+            value = value * t + buffer[base + dim + j]
+            out[j] = value * t + buffer[base + j]
+        return
+    coefficients = _unpack(buffer)[0]
     dim = coefficients.shape[2]
     row = out.reshape((1, dim))
     closed = buffer[CLOSED] != 0.0
-    if nu == 0:  # no scratch needed
-        _evaluate_by_distance(coefficients, u, 0, closed, row, 0, out, out)
-    else:
-        _evaluate_by_distance(coefficients, u, nu, closed, row, 0, np.empty(dim), np.empty(dim))
+    _evaluate_by_distance(coefficients, u, nu, closed, row, 0, np.empty(dim), np.empty(dim))
 
 
 @kernel(nb.int64(readonly_array(1), readonly_array(1), nb.float64[::1]), nogil=True)
@@ -360,114 +517,3 @@ def _distance(coefficients: FloatArray, u_nodes: FloatArray, s_nodes: FloatArray
     span = u_nodes[low + 1] - start
     fraction = (x - start) / span if span > 0.0 else 0.0
     return s_nodes[low] + fraction * (s_nodes[low + 1] - s_nodes[low])
-
-
-@kernel(nogil=True, inline="always")
-def _window(start: float, reach: float, length: float, closed: bool) -> tuple[float, float]:
-    """The window's ends ``start -+ reach`` as distances on the curve.
-
-    On a loop they are taken from the start's first lap (so they cannot overflow) and wrapped;
-    on an open curve both are clamped to it, as :func:`param_at` clamps.
-    """
-    if closed:
-        start = start % length
-        return _wrap(start - reach, length, True, True), _wrap(start + reach, length, True, True)
-    return min(max(start - reach, 0.0), length), min(max(start + reach, 0.0), length)
-
-
-@kernel(nogil=True, inline="always")
-def _search_scratch(
-    level_starts: np.ndarray,
-) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray, FloatArray]:
-    """Scratch of :func:`hermite._closest_kernels.range_search`: chain, roots, descent stacks.
-
-    Two allocations, not five: they count on a follower's one point.
-    """
-    depth = 2 * level_starts.shape[0]  # 2 levels + 2 entries at most
-    floats = np.empty(48 + depth)
-    stacks = np.empty((2, depth), dtype=np.int64)
-    chain, roots = floats[:36].reshape((6, 6)), floats[36:48].reshape((2, 6))
-    return chain, roots, stacks[0], stacks[1], floats[48:]
-
-
-@kernel(
-    nb.int64(readonly_array(1), readonly_array(3), nb.int64[::1], nb.float64, nb.float64,
-             readonly_array(2), nb.float64, nb.float64[:, ::1]),
-    nogil=True,
-)  # fmt: skip
-def closest_near(buffer: FloatArray, boxes: FloatArray, level_starts: np.ndarray,
-                 slack: float, factor: float, points: FloatArray, reach: float,
-                 out: FloatArray) -> int:  # fmt: skip
-    """Nearest point within ``reach`` along the curve of a distance: parameter and distance; -1.
-
-    A follower's frame in one call. ``out`` (2, m) holds each point's window start on entry
-    (a distance: ``near``), and its parameter (row 0) and distance (row 1) on return. Each
-    window ``start -+ reach`` is clipped to an open curve or, on a closed one (``2 reach``
-    less than the length), taken from the start's first lap and wrapped across the seam; its
-    ends become parameters as :func:`param_at` makes them, the window is searched as
-    :func:`hermite._closest_kernels.closest_in_ranges` searches it, and the parameter found
-    becomes a distance as :func:`distance_at` makes it: the answers of the three kernels in
-    turn. ``boxes``, ``slack`` and ``points`` are the search's, all scaled by ``factor`` (a
-    power of two, 1 unless the coordinates are extreme), by which the table's coefficients
-    are scaled for the search too.
-    """
-    own, u_nodes, s_nodes, inverse, buckets, segment_first = _unpack(buffer)
-    coefficients = own if factor == 1.0 else own * factor  # the search's; distances use own
-    scale, length = buffer[BUCKET_SCALE], buffer[LENGTH]
-    closed, certified, chord = buffer[CLOSED] != 0.0, buffer[CERTIFIED] != 0.0, buffer[ORDER] == 0
-    n_segments = coefficients.shape[0]
-    m = points.shape[0]
-    # three passes, each a tight loop over the queries (measured faster than one loop doing all)
-    ranges = np.empty((m, 2))
-    for q in range(m):
-        ranges[q, 0], ranges[q, 1] = _window(out[0, q], reach, length, closed)
-    ends = ranges.reshape(-1)
-    if chord:
-        for k in range(2 * m):
-            ends[k] = _param_linear(buckets, scale, u_nodes, s_nodes, ends[k])
-    else:
-        for k in range(2 * m):
-            ends[k] = _param_chebyshev(buckets, scale, u_nodes, s_nodes, inverse, ends[k])
-    chain, roots, stack_level, stack_node, stack_gap = _search_scratch(level_starts)
-    for q in range(m):
-        u_low, u_high = ranges[q, 0], ranges[q, 1]
-        if closed and u_high < u_low:  # a window across the seam: its high end one lap on
-            u_high += n_segments
-        out[0, q] = range_search(coefficients, boxes, level_starts, slack, points[q], u_low,
-                                 u_high, closed, chain, roots, stack_level, stack_node,
-                                 stack_gap)  # fmt: skip
-    for q in range(m):
-        out[1, q] = _distance(own, u_nodes, s_nodes, segment_first, closed, certified, out[0, q])
-    return -1
-
-
-@kernel(
-    nb.types.UniTuple(nb.float64, 2)(readonly_array(1), readonly_array(3), nb.int64[::1],
-                                     nb.float64, nb.float64, readonly_array(1), nb.float64,
-                                     nb.float64),
-    nogil=True,
-)  # fmt: skip
-def closest_near_one(buffer: FloatArray, boxes: FloatArray, level_starts: np.ndarray,
-                     slack: float, factor: float, point: FloatArray, reach: float,
-                     start: float) -> tuple[float, float]:  # fmt: skip
-    """:func:`closest_near` for one point (dim,) and its window's start: (parameter, distance).
-
-    A follower's every frame, with no arrays to make or read on the Python side.
-    """
-    own, u_nodes, s_nodes, inverse, buckets, segment_first = _unpack(buffer)
-    coefficients = own if factor == 1.0 else own * factor  # the search's; distances use own
-    scale, length = buffer[BUCKET_SCALE], buffer[LENGTH]
-    closed, certified = buffer[CLOSED] != 0.0, buffer[CERTIFIED] != 0.0
-    low, high = _window(start, reach, length, closed)
-    if buffer[ORDER] == 0:
-        u_low = _param_linear(buckets, scale, u_nodes, s_nodes, low)
-        u_high = _param_linear(buckets, scale, u_nodes, s_nodes, high)
-    else:
-        u_low = _param_chebyshev(buckets, scale, u_nodes, s_nodes, inverse, low)
-        u_high = _param_chebyshev(buckets, scale, u_nodes, s_nodes, inverse, high)
-    if closed and u_high < u_low:  # a window across the seam: its high end one lap on
-        u_high += coefficients.shape[0]
-    chain, roots, stack_level, stack_node, stack_gap = _search_scratch(level_starts)
-    u = range_search(coefficients, boxes, level_starts, slack, point, u_low, u_high, closed,
-                     chain, roots, stack_level, stack_node, stack_gap)  # fmt: skip
-    return u, _distance(own, u_nodes, s_nodes, segment_first, closed, certified, u)

@@ -17,7 +17,9 @@ import numpy as np
 import numpy.typing as npt
 
 from hermite import _arclength_kernels as _kernels
+from hermite import _closest_near_kernels as _near_kernels
 from hermite import _threads
+from hermite._jit import compiled_entry
 from hermite._knots import in_domain, u_from_x, x_from_u
 from hermite._table_layout import unpack
 from hermite._validation import (
@@ -37,6 +39,8 @@ __all__ = ["OUT_OF_RANGE", "DistanceQueries", "OutOfRange"]
 
 _MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more than this
 _CHUNK_QUERIES = 65536  # below this a batch of queries is too quick to be worth threads
+# The one-distance kernel, replaced by its compiled entry after its first call.
+_sample_one = [_kernels.sample_one]
 _CLOSEST_CHUNK = 512  # closest points per thread at least, as hermite.closest splits them
 
 
@@ -288,23 +292,24 @@ class DistanceQueries:
             return closest_parameter_unchecked(spline, flat, None), None, lead
         if scalar and queries.ndim == 1:  # a follower's one point: no arrays in or out
             boxes, level_starts, slack, factor, point = search_arguments(spline, queries)
-            u, d = _kernels.closest_near_one(self._buffer, boxes, level_starts, slack, factor,
-                                             point, reach, one)  # fmt: skip
+            u, d = _near_kernels.closest_near_one(self._buffer, boxes, level_starts, slack, factor,
+                                                  point, reach, one)  # fmt: skip
             return np.array(u), np.array(d), lead  # 0-d, as lead is ()
         boxes, level_starts, slack, factor, scaled = search_arguments(spline, flat)
         found = np.empty((2, flat.shape[0]))  # the windows' starts in; parameters, distances out
         found[0] = start
         if flat.shape[0] < 2 * _CLOSEST_CHUNK:  # a follower's point: no thread pool
-            _kernels.closest_near(self._buffer, boxes, level_starts, slack, factor, scaled, reach,
-                                  found)  # fmt: skip
+            _near_kernels.closest_near(self._buffer, boxes, level_starts, slack, factor, scaled,
+                                       reach, found)  # fmt: skip
             return found[0], found[1], lead
 
         def search(rows: FloatArray, answers: FloatArray) -> int:
             """The nearest points for ``rows`` (a point, then its window's start)."""
             chunk = np.empty((2, rows.shape[0]))
             chunk[0] = rows[:, -1]
-            _kernels.closest_near(self._buffer, boxes, level_starts, slack, factor,
-                                  np.ascontiguousarray(rows[:, :-1]), reach, chunk)  # fmt: skip
+            points = np.ascontiguousarray(rows[:, :-1])
+            _near_kernels.closest_near(self._buffer, boxes, level_starts, slack, factor, points,
+                                       reach, chunk)  # fmt: skip
             answers[:] = chunk.T
             return -1
 
@@ -400,7 +405,9 @@ class DistanceQueries:
                     self._raise_bad_distance(np.array(x), 0, clamp)
                 x = 0.0 if x < 0.0 else length
             point = np.empty(self._dim)
-            _kernels.sample_one(buffer, x, nu, point)
+            _sample_one[0](buffer, x, nu, point)
+            if _sample_one[0] is _kernels.sample_one:  # compiled by this call: skip dispatch
+                _sample_one[0] = compiled_entry(_kernels.sample_one)
             return point
         distances = self._distances(d)
         out = np.empty((*distances.shape, self._dim))

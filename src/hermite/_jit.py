@@ -32,7 +32,14 @@ import numba as nb
 from numba.core.compiler_lock import global_compiler_lock
 from numba.core.dispatcher import Dispatcher
 
-__all__ = ["cache_fallbacks", "compile_all", "kernel", "pending", "readonly_array"]
+__all__ = [
+    "cache_fallbacks",
+    "compile_all",
+    "compiled_entry",
+    "kernel",
+    "pending",
+    "readonly_array",
+]
 
 _Function = TypeVar("_Function", bound=Callable[..., Any])
 
@@ -126,6 +133,20 @@ def _compiling(function: Callable[..., Any], compile_: Callable[[], Any]) -> Any
         _stop_caching(function, error)
         cache_fallbacks.append(function.__qualname__)
         return compile_()
+
+
+def compiled_entry(function: _Function) -> _Function:
+    """The compiled entry of a kernel of one explicit signature, once it is compiled.
+
+    Calling it skips numba's dispatch (finding the overload for the arguments' types), about
+    160 ns of a one-distance query; it takes exactly the signature's types. Returns ``function``
+    itself while it has no compiled overload, and under ``NUMBA_DISABLE_JIT=1``.
+    """
+    overloads = getattr(function, "overloads", None)
+    if not overloads or len(overloads) != 1:
+        return function
+    entry = getattr(next(iter(overloads.values())), "entry_point", None)
+    return function if entry is None else cast(_Function, entry)
 
 
 def pending() -> list[str]:

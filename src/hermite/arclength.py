@@ -265,6 +265,26 @@ class ArcLengthTable(DistanceQueries):
         """Read-only distances at the boundaries of the intervals, shape ``(n_intervals + 1,)``."""
         return layout.unpack(self._buffer).s_nodes
 
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the arrays this table holds (not counting its spline's own arrays).
+
+        Its one buffer (a copy of the spline's coefficients, the interval nodes, the inverse
+        series, the buckets), the segment lengths and, for a certified table, the per-segment
+        build statistics.
+
+        Examples
+        --------
+        >>> from hermite import ArcLengthTable, catmull_rom
+        >>> table = ArcLengthTable(catmull_rom([[0.0, 0.0], [1.0, 0.0]]), samples_per_segment=4)
+        >>> # 8 bytes each: header 16, coefficients 8, nodes 2 x 5, buckets 5, first
+        >>> # intervals 2, and one segment length
+        >>> table.nbytes
+        336
+        """
+        arrays = (self._buffer, self._segment_lengths, self._segment_stats)
+        return sum(int(a.nbytes) for a in arrays if a is not None)
+
     samples_per_segment: ReadOnly[int | None] = ReadOnly(
         "Chords per segment of a chord table; ``None`` for a certified table.", slot="_samples"
     )
