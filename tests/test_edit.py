@@ -256,3 +256,28 @@ def test_lazy_spline_and_table_are_built_once_and_read_only():
     assert path.table is path.table
     assert not path.points.flags.writeable
     assert "n_points=12" in repr(path)
+
+
+@pytest.mark.parametrize("repeat", [False, True])
+def test_edits_at_a_loops_seam_stay_local(repeat):
+    t = np.linspace(0.0, 2.0 * np.pi, 40, endpoint=False)
+    points = np.column_stack([np.cos(t), np.sin(t), 0.1 * np.sin(3 * t)]).round(3)
+    if repeat:  # a repeated point across the seam: the span widens round it
+        points[-1] = points[0]
+    path = chunked(points, 4, closed=True, tolerance=1e-8)
+    options, table_options = {"closed": True}, {"tolerance": 1e-8}
+    edits = [path.move(0, [1.2, 0.0, 0.0]), path.move(-1, [1.0, -0.3, 0.0]),
+             path.insert(0, [1.1, -0.1, 0.0]), path.insert(40, [1.1, -0.1, 0.0]),
+             path.remove(0), path.remove(39), path.remove(1), path.move(1, [0.9, 0.2, 0.1]),
+             path.insert(1, [1.0, 0.05, 0.0])]  # fmt: skip
+    for edited in edits:
+        changed = edited.changed_segments
+        assert len(changed) <= 5
+        assert changed.start < 0 or changed.stop > edited.n_segments  # round the seam
+        old = {id(c) for c in path._chunks.chunks}
+        assert sum(id(c) not in old for c in edited._chunks.chunks) <= 3
+        assert_queries_equal_rebuild(edited, options, table_options)
+        assert_equals_full_rebuild(edited, options, table_options)
+    # segments 38 and 39 (ending at and leaving knot 39, whose next distinct neighbour moved),
+    # then 0 and 1
+    assert path.move(0, [1.2, 0.0, 0.0]).changed_segments == range(-2, 2)

@@ -49,21 +49,26 @@ Getter = Callable[[int], FloatArray]  # a point of a path by its index
 def tangent_span(get: Getter, n: int, closed: bool, low: int, high: int) -> tuple[int, int, bool]:
     """The segments whose tangents change when points ``low .. high`` get new ones.
 
-    Returns ``(first, stop, whole)``: ``whole`` when a loop must be rebuilt whole (the range
-    reaches its seam or all of it).
+    Returns ``(first, stop, whole)``. On a loop the range may run past either end (its
+    segments are ``first .. stop - 1`` modulo ``n``); ``whole`` when it covers all of it.
     """
     n_segments = n if closed else n - 1
-    # a tangent depends on its knot's nearest distinct neighbours: widen over repeats
-    while low > 0 and np.all(get(low - 1) == get(low)):
+    # a tangent depends on its knot's nearest distinct neighbours: widen over repeats (round
+    # the seam of a loop)
+    while (low > 0 or closed) and high - low < n and np.all(get((low - 1) % n) == get(low % n)):
         low -= 1
-    while high < n - 1 and np.all(get(high + 1) == get(high)):
+    while (
+        (high < n - 1 or closed) and high - low < n and np.all(get((high + 1) % n) == get(high % n))
+    ):
         high += 1
     # segments low - 1 .. high use those tangents (a natural end's tangent, which depends on
     # its neighbour's, lies in that range whenever the neighbour's does)
-    first, stop = max(low - 1, 0), min(high + 1, n_segments)
-    if closed and (low - 1 < 0 or high + 1 > n_segments or stop - first >= n_segments):
-        return 0, n_segments, True  # near the seam of a loop: rebuild it whole
-    return first, stop, False
+    if closed:
+        first, stop = low - 1, high + 1
+        if stop - first >= n_segments:  # all of the loop
+            return 0, n_segments, True
+        return first, stop, False
+    return max(low - 1, 0), min(high + 1, n_segments), False
 
 
 def tangent_window(get: Getter, n: int, closed: bool, first: int, stop: int) -> tuple[int, int]:
@@ -402,8 +407,24 @@ class Chunks:
         coefficients = power_coefficients(
             starts, tangents, window[first - low + 1 : stop - low + 1]
         )
-        tail = None if closed else np.array(get(n - 1))
-        return self.replaced(first, stop - change, coefficients, starts, tangents, tail)
+        if not closed:
+            tail = np.array(get(n - 1))
+            return self.replaced(first, stop - change, coefficients, starts, tangents, tail)
+        # across a loop's seam: the part past it (whose count does not change) first
+        n_old = n - change
+        if first < 0:  # new segments n + first .. n - 1 are old n_old + first .. n_old - 1
+            past, within, (old_first, old_stop) = slice(0, -first), slice(-first, None), (
+                n_old + first, n_old)  # fmt: skip
+        elif stop > n:  # new segments n .. stop - 1 are old 0 .. stop - n - 1
+            past, within, (old_first, old_stop) = slice(n - first, None), slice(0, n - first), (
+                0, stop - n)  # fmt: skip
+        else:
+            return self.replaced(first, stop - change, coefficients, starts, tangents, None)
+        store = self.replaced(old_first, old_stop, coefficients[past], starts[past], tangents[past],
+                              None)  # fmt: skip
+        first, stop = max(first, 0), min(stop, n)
+        return store.replaced(first, stop - change, coefficients[within], starts[within],
+                              tangents[within], None)  # fmt: skip
 
     # -- queries: grouped by chunk, answered by the table kernels on each chunk's buffer ---------
 

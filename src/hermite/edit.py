@@ -5,11 +5,10 @@ length, kept in chunks of a few hundred segments (:mod:`hermite._chunks`), each 
 arc-length intervals. An edit recomputes only the segments whose tangents change (the four
 around the edit for most points: a tangent depends on its knot's two nearest distinct
 neighbours), rebuilds the one or two chunks they fall in from them and the copied intervals of
-the others, and shares every other chunk with the path before. So it costs the same on a path
-of a hundred segments as on one of a million, plus a new list of references to the chunks and
-their cumulative lengths (O(n / 256): microseconds). The path answers queries itself, chunk by
-chunk, equal to a full rebuild's to rounding in the distances after the edit (shifted rather
-than summed again; those before it stay the same bit for bit).
+the others, and shares every other chunk with the path before: it costs the same on any size
+of path, plus a new list of references to the chunks and their cumulative lengths (O(n / 256),
+microseconds). The path answers queries itself, chunk by chunk, as a full rebuild does to
+rounding in the distances after the edit (those before it stay the same bit for bit).
 
 What is immutable, and what costs O(n)
 --------------------------------------
@@ -18,8 +17,8 @@ read-only. :attr:`~EditablePath.points`, :attr:`~EditablePath.spline` and
 :attr:`~EditablePath.table` are built on first access and kept: O(n) once (the points joined,
 the spline from them and the chunks' tangents, the table a full build). Paths with ``knots``
 (explicit or a spacing such as ``"chordal"``) keep a spline and table and rebuild the spline
-whole on each edit: O(n) per edit. A closed path edited next to its seam (its first or last
-two points), or a loop of a few points, is rebuilt whole.
+whole on each edit: O(n) per edit. An edit next to a loop's seam rebuilds the first and the
+last chunk; a loop of a few points is rebuilt whole.
 """
 
 from __future__ import annotations
@@ -218,7 +217,9 @@ class EditablePath:
     def changed_segments(self) -> range:
         """The segments the edit that made this path recomputed (all of them for a new path).
 
-        Everything else was copied from the path before: redraw or re-measure only these.
+        Everything else was copied from the path before: redraw or re-measure only these. On a
+        closed path an edit at the seam gives a range past an end (``range(-2, 2)``): its
+        segments are the values modulo :attr:`n_segments`.
         """
         return self._changed
 
