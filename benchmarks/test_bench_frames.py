@@ -1,10 +1,13 @@
 """Frame benchmarks: orientation queries through the numba kernel against its NumPy twin, and
 frame-table builds against the fixed node spacing the error estimate replaced.
 
-Queries: the baseline runs the same query (the piece's angle series about its reference frame,
-roll and holonomy, the body quaternion) with ``hermite._frames_reference.query_rmf``, the NumPy
-twin of the kernel, on the same inputs. Rows: one distance (what a
-game loop asks per object per frame) and 100,000 distances.
+Queries: ``hermite-kernel`` is ``FrameTable.orientation_by_distance``: one call of the fused
+kernel (``hermite._frame_query_kernels.orient``, or ``orient_one`` for one float), which takes
+the distance to a parameter, the tangent, the piece's angle series about its reference frame,
+roll and holonomy and the body quaternion in one pass. The baseline runs the same query (the
+table's parameters and tangents, then ``hermite._frames_reference.query_rmf``, the NumPy twin
+of the frame step) on the same inputs. Rows: one distance (what a game loop asks per object
+per frame) and 100,000 distances.
 
 Builds (issue #11): ``FrameTable(table)`` (pieces of the integrated rotation-minimizing angle,
 cut to ``tolerance``) against the build before it, replayed here: nodes where the

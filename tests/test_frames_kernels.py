@@ -970,6 +970,15 @@ def test_the_frame_buffer_holds_the_tables_arrays(mode):
     np.testing.assert_array_equal(views.roll_breakpoints, frames._roll.breakpoints)
     np.testing.assert_array_equal(views.roll_coefficients, frames._roll.coefficients)
     assert frames.nbytes == frames._buffer.nbytes + frames._offsets.nbytes
+    if mode != "rotation_minimizing":
+        assert views.ranges.size == 0
+        return
+    # each segment's pieces: the last piece starting at or before each whole parameter
+    n = frames.table.spline.n_segments
+    assert views.ranges.shape == (n + 1,)
+    for i in range(n + 1):
+        starting = np.flatnonzero(frames._bounds[:, 0] <= i)
+        assert views.ranges[i] == (starting[-1] if starting.size else 0)
 
 
 @pytest.mark.parametrize("out_of_range", ["clamp", "error"])
@@ -1007,3 +1016,20 @@ def test_public_queries_are_the_one_kernels(closed, mode, out_of_range):
     for bad in (math.nan, math.inf):
         with pytest.raises(ValueError, match="`d`"):
             frames.orientation_by_distance(bad, out_of_range)
+
+
+@pytest.mark.parametrize("mode", FRAME_MODES)
+def test_public_queries_across_a_point_segment(mode):
+    """A repeated point makes a segment without pieces: its neighbours' pieces answer there,
+    as the search over all pieces finds them."""
+    points = np.random.default_rng(4).normal(size=(7, 3)) * 2.0
+    table = ArcLengthTable(catmull_rom(np.repeat(points, [1, 1, 2, 1, 3, 1, 1], axis=0)))
+    frames = FrameTable(table, mode=mode)
+    if mode == "rotation_minimizing":  # the point segments have no pieces
+        segments = np.floor(frames._bounds[:, 0]).astype(int)
+        assert not np.isin([2, 5, 6], segments).any()
+    d = np.concatenate([np.linspace(0.0, table.length, 97), table.distance_at([2.0, 3.0, 6.0])])
+    expected_frames, expected_q = separate_calls(frames, d, True)
+    np.testing.assert_array_equal(frames.orientation_by_distance(d), expected_q)
+    got = np.stack(frames.frames_by_distance(d), axis=1)
+    np.testing.assert_array_equal(got, expected_frames)

@@ -59,6 +59,7 @@ __all__ = [
     "pack_frames",
     "periodic_pchip",
     "perpendicular",
+    "piece_ranges",
     "rmf_rounding",
     "roll_angles",
     "rotate_about",
@@ -283,8 +284,8 @@ def roll_angles(roll: RollCurve, x: FloatArray) -> FloatArray:
 FRAME_MODE, FRAME_CLOSED, FRAME_LENGTH, FRAME_HOLONOMY, FRAME_THRESHOLD = range(5)
 FRAME_ROLL, FRAME_ROLL_LOW, FRAME_ROLL_HIGH = 5, 6, 7
 FRAME_PIECES, FRAME_NODES, FRAME_ROLL_PIECES = 8, 9, 10
-FRAME_OFFSETS = 11  # ten slots, in the order of FrameViews
-FRAME_HEADER = 21
+FRAME_OFFSETS = 11  # eleven slots, in the order of FrameViews
+FRAME_HEADER = 22
 ROLL_NONE, ROLL_HELD, ROLL_PERIODIC = 0, 1, 2
 
 
@@ -301,6 +302,18 @@ class FrameViews(NamedTuple):
     steps: FloatArray  # (k - 1, STEP_WIDTH), or (0, STEP_WIDTH) without nodes
     roll_breakpoints: FloatArray  # (r + 1,), or (0,) without roll
     roll_coefficients: FloatArray  # (r, 4)
+    ranges: FloatArray  # (n_segments + 1,) with pieces (piece_ranges), else (0,)
+
+
+def piece_ranges(bounds: FloatArray, n_segments: int) -> FloatArray:
+    """For each whole parameter ``i`` in [0, n_segments], the last piece starting at or before it.
+
+    Pieces start in order (``bounds[:, 0]``); 0 where none does. The piece at a parameter
+    ``u`` of segment ``i`` (``i <= u <= i + 1``) lies between ``ranges[i]`` and
+    ``ranges[i + 1]``, so a query searches only its segment's pieces.
+    """
+    found = np.searchsorted(bounds[:, 0], np.arange(n_segments + 1.0), side="right") - 1
+    return np.maximum(found, 0).astype(np.float64)
 
 
 def pack_frames(
@@ -315,6 +328,7 @@ def pack_frames(
         sections += [roll.breakpoints, roll.coefficients.reshape(-1)]
     else:
         sections += [np.empty(0), np.empty(0)]
+    sections.append(np.ascontiguousarray(views.ranges, dtype=np.float64))
     buffer = np.empty(FRAME_HEADER + sum(a.size for a in sections))
     buffer[:FRAME_HEADER] = 0.0
     mode, closed, length, holonomy, threshold = header
@@ -340,7 +354,7 @@ def unpack_frames(buffer: FloatArray) -> FrameViews:
     rolls = int(buffer[FRAME_ROLL_PIECES])
     steps = max(nodes - 1, 0)
     shapes = [(3, 3), (3,), (pieces, 2), (pieces, 3), (-1,), (pieces + 1,), (nodes, NODE_WIDTH),
-              (steps, STEP_WIDTH), (rolls + 1 if rolls else 0,), (rolls, 4)]  # fmt: skip
+              (steps, STEP_WIDTH), (rolls + 1 if rolls else 0,), (rolls, 4), (-1,)]  # fmt: skip
     ends = [*(int(o) for o in buffer[FRAME_OFFSETS + 1 : FRAME_HEADER]), buffer.size]
     starts = buffer[FRAME_OFFSETS:FRAME_HEADER].astype(int)
     return FrameViews(

@@ -65,7 +65,7 @@ _WIDE = 13  # an output row with the frame: the quaternion, then rows T, N, B
 
 FrameSections = tuple[
     FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray,
-    FloatArray, FloatArray, FloatArray,
+    FloatArray, FloatArray, FloatArray, FloatArray,
 ]  # fmt: skip
 
 
@@ -74,20 +74,26 @@ def _unpack_frames(buffer: FloatArray) -> FrameSections:
     """The sections of :class:`hermite._frame_math.FrameViews`, as a tuple of views."""
     pieces, nodes = int(buffer[FRAME_PIECES]), int(buffer[FRAME_NODES])
     rolls = int(buffer[FRAME_ROLL_PIECES])
-    o = [int(buffer[FRAME_OFFSETS + k]) for k in range(10)]
-    body = buffer[o[0] : o[0] + 9].reshape((3, 3))
-    up = buffer[o[1] : o[1] + 3]
-    bounds = buffer[o[2] : o[2] + 2 * pieces].reshape((pieces, 2))
-    helpers = buffer[o[3] : o[3] + 3 * pieces].reshape((pieces, 3))
-    series = buffer[o[4] : o[5]]
-    offsets = buffer[o[5] : o[5] + pieces + 1]
-    node_rows = buffer[o[6] : o[6] + nodes * NODE_WIDTH].reshape((nodes, NODE_WIDTH))
     steps = max(nodes - 1, 0)
-    step_rows = buffer[o[7] : o[7] + steps * STEP_WIDTH].reshape((steps, STEP_WIDTH))
-    breakpoints = buffer[o[8] : o[9]]
-    coefficients = buffer[o[9] : o[9] + 4 * rolls].reshape((rolls, 4))
+    o = FRAME_OFFSETS  # each section's start, read where it is used (a list would allocate)
+    body = buffer[int(buffer[o]) : int(buffer[o]) + 9].reshape((3, 3))
+    up = buffer[int(buffer[o + 1]) : int(buffer[o + 1]) + 3]
+    start = int(buffer[o + 2])
+    bounds = buffer[start : start + 2 * pieces].reshape((pieces, 2))
+    start = int(buffer[o + 3])
+    helpers = buffer[start : start + 3 * pieces].reshape((pieces, 3))
+    series = buffer[int(buffer[o + 4]) : int(buffer[o + 5])]
+    offsets = buffer[int(buffer[o + 5]) : int(buffer[o + 5]) + pieces + 1]
+    start = int(buffer[o + 6])
+    node_rows = buffer[start : start + nodes * NODE_WIDTH].reshape((nodes, NODE_WIDTH))
+    start = int(buffer[o + 7])
+    step_rows = buffer[start : start + steps * STEP_WIDTH].reshape((steps, STEP_WIDTH))
+    breakpoints = buffer[int(buffer[o + 8]) : int(buffer[o + 9])]
+    start = int(buffer[o + 9])
+    coefficients = buffer[start : start + 4 * rolls].reshape((rolls, 4))
+    ranges = buffer[int(buffer[o + 10]) :]
     return (body, up, bounds, helpers, series, offsets, node_rows, step_rows, breakpoints,
-            coefficients)  # fmt: skip
+            coefficients, ranges)  # fmt: skip
 
 
 @kernel(nogil=True, inline="always")
@@ -213,15 +219,25 @@ def _block_values(coefficients: FloatArray, u: FloatArray, count: int, nu: int, 
         _evaluate_by_distance(coefficients, u[k], nu, closed, out, k, first, second)
 
 
+@kernel(nogil=True, inline="always")
+def _piece_angle(bounds: FloatArray, series: FloatArray, offsets: FloatArray,
+                 ranges: FloatArray, u: float) -> tuple[int, float]:  # fmt: skip
+    """:func:`hermite._rmf_kernels.rmf_angle`, searching only the pieces of ``u``'s segment."""
+    segment = min(int(u), ranges.shape[0] - 2)  # u in [0, n_segments]
+    low, high = int(ranges[segment]), int(ranges[segment + 1])
+    return rmf_angle(bounds, series, offsets, u, low, high)
+
+
 @kernel(nogil=True)
 def _block_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
-               offsets: FloatArray, u: FloatArray, tangents: FloatArray, angles: FloatArray,
-               body: FloatArray, count: int, out: FloatArray, first: int) -> None:  # fmt: skip
+               offsets: FloatArray, ranges: FloatArray, u: FloatArray, tangents: FloatArray,
+               angles: FloatArray, body: FloatArray, count: int, out: FloatArray,
+               first: int) -> None:  # fmt: skip
     """Rotation-minimizing rows of a block: the pieces' angles, then the frames."""
     pieces = np.empty(count, dtype=np.int64)
     phi = np.empty(count)
     for k in range(count):
-        pieces[k], phi[k] = rmf_angle(bounds, series, offsets, u[k])
+        pieces[k], phi[k] = _piece_angle(bounds, series, offsets, ranges, u[k])
     r, s, normal = np.empty(3), np.empty(3), np.empty(3)
     world, rows = np.empty((3, 3)), np.empty((3, 3))
     for k in range(count):
@@ -276,7 +292,7 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
     the rows before it are answered.
     """
     (body, up, bounds, helpers, series, offsets, nodes, steps, breakpoints,
-     coefficients) = _unpack_frames(frame)  # fmt: skip
+     coefficients, ranges) = _unpack_frames(frame)  # fmt: skip
     coefficients_3d, u_nodes, s_nodes, inverse, buckets, _ = _unpack(table)
     scale = table[BUCKET_SCALE]
     closed, length = frame[FRAME_CLOSED] != 0.0, frame[FRAME_LENGTH]
@@ -285,9 +301,8 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
     mode, threshold = int(frame[FRAME_MODE]), frame[FRAME_THRESHOLD]
     x, at, u, angles = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
     intervals = np.empty(BLOCK, dtype=np.int64)
-    values = np.empty((3, BLOCK, 3))  # tangents, points, curvature vectors
-    tangents, points = values[0], values[1]
-    curvatures = values[2] if mode == 1 else tangents
+    tangents, points = np.empty((BLOCK, 3)), np.empty((BLOCK, 3))
+    curvatures = np.empty((BLOCK, 3)) if mode == 1 else tangents
     first_scratch, second_scratch = np.empty(3), np.empty(3)
     for first in range(0, d.shape[0], BLOCK):
         count = min(BLOCK, d.shape[0] - first)
@@ -300,8 +315,8 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
         _block_values(coefficients_3d, u, count, 1, closed, tangents, first_scratch,
                       second_scratch)  # fmt: skip
         if mode == ROTATION_MINIMIZING:
-            _block_rmf(bounds, helpers, series, offsets, u, tangents, angles, body, count, out,
-                       first)  # fmt: skip
+            _block_rmf(bounds, helpers, series, offsets, ranges, u, tangents, angles, body, count,
+                       out, first)  # fmt: skip
             continue
         _block_values(coefficients_3d, u, count, 0, closed, points, first_scratch,
                       second_scratch)  # fmt: skip
@@ -325,7 +340,7 @@ def orient_one(table: FloatArray, frame: FloatArray, d: float, clamp: bool,
     but ``out``.
     """
     (body, up, bounds, helpers, series, offsets, nodes, steps, breakpoints,
-     coefficients) = _unpack_frames(frame)  # fmt: skip
+     coefficients, ranges) = _unpack_frames(frame)  # fmt: skip
     coefficients_3d, u_nodes, s_nodes, inverse, buckets, _ = _unpack(table)
     closed = frame[FRAME_CLOSED] != 0.0
     x, at = _place(d, frame[FRAME_LENGTH], closed, clamp)
@@ -337,15 +352,17 @@ def orient_one(table: FloatArray, frame: FloatArray, d: float, clamp: bool,
     else:
         u = _param_chebyshev(buckets, scale, u_nodes, s_nodes, inverse, at)
     angle = _angle(frame, breakpoints, coefficients, x)
-    scratch = np.empty((12, 3))  # tangent, point, curvature, r, s, normal; 2 (3, 3) matrices
+    # one allocation: tangent, point, curvature, r, s, normal, two (3, 3) matrices, the
+    # evaluation's two rows of scratch
+    scratch = np.empty((14, 3))
     values = scratch[:3]
-    first_scratch, second_scratch = np.empty(3), np.empty(3)
+    first_scratch, second_scratch = scratch[12], scratch[13]
     _evaluate_by_distance(coefficients_3d, u, 1, closed, values, 0, first_scratch,
                           second_scratch)  # fmt: skip
     t, r, s, normal = scratch[0], scratch[3], scratch[4], scratch[5]
     mode = int(frame[FRAME_MODE])
     if mode == ROTATION_MINIMIZING:
-        p, phi = rmf_angle(bounds, series, offsets, u)
+        p, phi = _piece_angle(bounds, series, offsets, ranges, u)
         rmf_normal(helpers[p], t, phi, r, s, normal)
     else:
         _evaluate_by_distance(coefficients_3d, u, 0, closed, values, 1, first_scratch,
@@ -356,5 +373,5 @@ def orient_one(table: FloatArray, frame: FloatArray, d: float, clamp: bool,
         node_normal(nodes, steps, mode, up, frame[FRAME_THRESHOLD], x, scratch[1], t,
                     scratch[2] if mode == 1 else t, r, s, normal)  # fmt: skip
     rotate_in_place(normal, t, angle)
-    store_frame(t, normal, body, scratch[6:9], scratch[9:], out)
+    store_frame(t, normal, body, scratch[6:9], scratch[9:12], out)
     return True

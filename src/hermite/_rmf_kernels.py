@@ -37,7 +37,6 @@ from hermite._kernel_tools import (
     chebyshev_tail,
     grow,
     grow_rows,
-    last_row_at_or_before,
     push_halves,
 )
 from hermite._quadrature import CC_NODES, INTEGRAL_FROM_VALUES, ZERO_SPEED
@@ -365,9 +364,10 @@ def query_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
     s = np.empty(3)
     normal = np.empty(3)
     world = np.empty((3, 3))
+    last = bounds.shape[0] - 1
     for q in range(u.shape[0]):
         t = tangents[q]
-        p, angle = rmf_angle(bounds, series, offsets, u[q])
+        p, angle = rmf_angle(bounds, series, offsets, u[q], 0, last)
         rmf_normal(helpers[p], t, angle, r, s, normal)
         rotate_in_place(normal, t, angles[q])
         store_frame(t, normal, body, world, frames[q], quaternions[q])
@@ -375,12 +375,21 @@ def query_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
 
 @kernel(nogil=True, inline="always")
 def rmf_angle(bounds: FloatArray, series: FloatArray, offsets: npt.NDArray[np.int64] | FloatArray,
-              u: float) -> tuple[int, float]:  # fmt: skip
+              u: float, low: int, high: int) -> tuple[int, float]:  # fmt: skip
     """The piece at parameter ``u`` and its angle series summed there (Clenshaw).
 
-    ``offsets`` are int64, or exact integers in float64 (a frame buffer's).
+    The piece is the last one starting at or before ``u``, searched for in ``[low, high]``
+    (which must hold it: all pieces, or those of ``u``'s segment by
+    :func:`hermite._frame_math.piece_ranges`). ``offsets`` are
+    int64, or exact integers in float64 (a frame buffer's).
     """
-    p = last_row_at_or_before(bounds, 0, u, bounds.shape[0] - 1)  # the last piece at or before u
+    while low < high:
+        middle = (low + high + 1) // 2
+        if bounds[middle, 0] <= u:
+            low = middle
+        else:
+            high = middle - 1
+    p = low
     span = bounds[p, 1] - bounds[p, 0]
     x = 2.0 * (u - bounds[p, 0]) / span - 1.0
     x = min(max(x, -1.0), 1.0)

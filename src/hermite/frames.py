@@ -248,6 +248,9 @@ class FrameTable:
         views = _frame_math.FrameViews(
             self._body, self._up, self._bounds, self._helpers, self._series,
             self._offsets.astype(np.float64), self._nodes, self._steps, np.empty(0), np.empty(0),
+            _frame_math.piece_ranges(self._bounds, self._table.spline.n_segments)
+            if self._mode == "rotation_minimizing"
+            else np.empty(0),
         )  # fmt: skip
         header = (_MODE_CODES[self._mode], self._closed, self._length, self._holonomy,
                   self._curvature_threshold or 0.0)  # fmt: skip
