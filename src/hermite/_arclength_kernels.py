@@ -243,11 +243,11 @@ def _guess_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray,
     m = s_nodes.shape[0] - 1
     bucket = min(max(int(d * scale), 0), buckets.shape[0] - 2)
     low = int(buckets[bucket])
-    low = low - 1 if (low > 0 and s_nodes[low] > d) else low
+    low = low - 1 if (low > 0) & (s_nodes[low] > d) else low  # & and |: no short circuits
     step = min(low + 1, m - 1)
     low = step if s_nodes[step] <= d else low
-    unsettled = (low > 0 and (s_nodes[low] > d or s_nodes[low + 1] == s_nodes[low])) or (
-        low < m - 1 and s_nodes[low + 1] <= d
+    unsettled = ((low > 0) & ((s_nodes[low] > d) | (s_nodes[low + 1] == s_nodes[low]))) | (
+        (low < m - 1) & (s_nodes[low + 1] <= d)
     )
     return low, not unsettled
 
@@ -262,10 +262,11 @@ def _settled_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray, d:
 def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatArray,
                       buckets: FloatArray, scale: float, length: float, closed: bool,
                       clamp: bool, d: FloatArray, intervals: np.ndarray, sigmas: FloatArray,
-                      out: FloatArray) -> int:  # fmt: skip
+                      rows: FloatArray, out: FloatArray) -> int:  # fmt: skip
     """Parameters at the distances ``d`` into ``out``: the index of the first bad one, or -1.
 
-    ``intervals`` and ``sigmas`` are scratch of at least ``d.shape[0]`` entries.
+    ``intervals``, ``sigmas`` and ``rows`` (``(INVERSE_ORDER, n)``) are scratch for at least
+    ``n = d.shape[0]`` distances.
     """
     count = d.shape[0]
     ordered = True
@@ -316,20 +317,26 @@ def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatAr
             start = u_nodes[j]
             out[p] = start + (u_nodes[j + 1] - start) * sigmas[p]
         return -1
-    for p in range(count):  # _clenshaw, written out
+    for p in range(count):  # the rows side by side, so that the loop below vectorises
         j = intervals[p]
+        for k in range(INVERSE_ORDER):
+            rows[k, p] = inverse[j, k]
+    for p in range(count):  # _clenshaw, written out
         sigma = sigmas[p]
         y = 2.0 * sigma - 1.0
         upper = 0.0
         lower = 0.0
         for k in range(INVERSE_ORDER - 1, 0, -1):
-            temp = 2.0 * y * upper - lower + inverse[j, k]
+            temp = 2.0 * y * upper - lower + rows[k, p]
             lower = upper
             upper = temp
-        x = y * upper - lower + inverse[j, 0]
+        x = y * upper - lower + rows[0, p]
         x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
+        sigmas[p] = x
+    for p in range(count):
+        j = intervals[p]
         start = u_nodes[j]
-        out[p] = start + 0.5 * (u_nodes[j + 1] - start) * (x + 1.0)
+        out[p] = start + 0.5 * (u_nodes[j + 1] - start) * (sigmas[p] + 1.0)
     return -1
 
 
@@ -342,10 +349,12 @@ def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) ->
     _, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
     scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
     intervals, sigmas = np.empty(_BLOCK, dtype=np.int64), np.empty(_BLOCK)
+    rows = np.empty((INVERSE_ORDER, _BLOCK))
     for first in range(0, d.shape[0], _BLOCK):
         stop = min(first + _BLOCK, d.shape[0])
         bad = _block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed, clamp,
-                                d[first:stop], intervals, sigmas, out[first:stop])  # fmt: skip
+                                d[first:stop], intervals, sigmas, rows,
+                                out[first:stop])  # fmt: skip
         if bad >= 0:
             return first + bad
     return -1
@@ -385,11 +394,13 @@ def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatAr
     scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
     n_segments, _, dim = coefficients.shape
     intervals, sigmas, u = np.empty(_BLOCK, dtype=np.int64), np.empty(_BLOCK), np.empty(_BLOCK)
+    rows = np.empty((INVERSE_ORDER, _BLOCK))
     first_scratch, second_scratch = np.empty(dim), np.empty(dim)
     for first in range(0, d.shape[0], _BLOCK):
         count = min(_BLOCK, d.shape[0] - first)
         bad = _block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed,
-                                clamp, d[first : first + count], intervals, sigmas, u)  # fmt: skip
+                                clamp, d[first : first + count], intervals, sigmas, rows,
+                                u)  # fmt: skip
         if bad >= 0:
             return first + bad
         if nu != 0:
