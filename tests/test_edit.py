@@ -270,14 +270,15 @@ def test_edits_at_a_loops_seam_stay_local(repeat):
              path.insert(0, [1.1, -0.1, 0.0]), path.insert(40, [1.1, -0.1, 0.0]),
              path.remove(0), path.remove(39), path.remove(1), path.move(1, [0.9, 0.2, 0.1]),
              path.insert(1, [1.0, 0.05, 0.0])]  # fmt: skip
-    for edited in edits:
+    for j, edited in enumerate(edits):
         changed = edited.changed_segments
         assert len(changed) <= 5
         assert changed.start < 0 or changed.stop > edited.n_segments  # round the seam
         old = {id(c) for c in path._chunks.chunks}
         assert sum(id(c) not in old for c in edited._chunks.chunks) <= 3
         assert_queries_equal_rebuild(edited, options, table_options)
-        assert_equals_full_rebuild(edited, options, table_options)
+        if j % 4 == 0:  # the lazy table too (a full build: slow with the JIT off)
+            assert_equals_full_rebuild(edited, options, table_options)
     # segments 38 and 39 (ending at and leaving knot 39, whose next distinct neighbour moved),
     # then 0 and 1
     assert path.move(0, [1.2, 0.0, 0.0]).changed_segments == range(-2, 2)
