@@ -132,25 +132,6 @@ def _param_linear(buckets: FloatArray, scale: float, u_nodes: FloatArray, s_node
 
 
 @kernel(nogil=True, inline="always")
-def _clenshaw(row: FloatArray, sigma: float) -> float:
-    """A certified interval's normalised parameter at normalised distance ``sigma`` in [0, 1].
-
-    Clenshaw on the interval's Chebyshev row, of fixed degree; clamped to [-1, 1] and exact at
-    the interval's ends, so a node's distance gives the node's parameter (a select, not an
-    early return, which slows the query loops by a third).
-    """
-    y = 2.0 * sigma - 1.0
-    upper = 0.0
-    lower = 0.0
-    for k in range(INVERSE_ORDER - 1, 0, -1):
-        temp = 2.0 * y * upper - lower + row[k]
-        lower = upper
-        upper = temp
-    x = y * upper - lower + row[0]
-    return -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
-
-
-@kernel(nogil=True, inline="always")
 def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
                      s_nodes: FloatArray, inverse: FloatArray, d: float) -> float:  # fmt: skip
     """Parameter at distance ``d`` in a certified table: the interval's Chebyshev inverse."""
@@ -158,7 +139,18 @@ def _param_chebyshev(buckets: FloatArray, scale: float, u_nodes: FloatArray,
     start = u_nodes[j]
     span = s_nodes[j + 1] - s_nodes[j]
     sigma = (d - s_nodes[j]) / span if span > 0.0 else 0.0
-    x = _clenshaw(inverse[j], sigma)
+    # Clenshaw on row j, of fixed degree and indexed in place: a row view costs more here
+    y = 2.0 * sigma - 1.0
+    upper = 0.0
+    lower = 0.0
+    for k in range(INVERSE_ORDER - 1, 0, -1):
+        temp = 2.0 * y * upper - lower + inverse[j, k]
+        lower = upper
+        upper = temp
+    x = y * upper - lower + inverse[j, 0]
+    # clamped, and exact at the interval's ends: a node's distance gives the node's parameter
+    # (a select, not an early return, which slows the query loops by a third)
+    x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
     return start + 0.5 * (u_nodes[j + 1] - start) * (x + 1.0)
 
 
@@ -235,10 +227,9 @@ _BLOCK = 256
 @kernel(nogil=True, inline="always")
 def _guess_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray,
                     d: float) -> tuple[int, bool]:  # fmt: skip
-    """:func:`locate_interval`'s answer in its usual case, and whether it is its answer.
+    """:func:`locate_interval` in its usual case (selects: branches mispredict), and if it is.
 
     The usual case: the bucket holds at most one more interval start, and no point interval.
-    Selects rather than branches, which mispredict for random distances.
     """
     m = s_nodes.shape[0] - 1
     bucket = min(max(int(d * scale), 0), buckets.shape[0] - 2)
@@ -265,8 +256,7 @@ def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatAr
                       rows: FloatArray, out: FloatArray) -> int:  # fmt: skip
     """Parameters at the distances ``d`` into ``out``: the index of the first bad one, or -1.
 
-    ``intervals``, ``sigmas`` and ``rows`` (``(INVERSE_ORDER, n)``) are scratch for at least
-    ``n = d.shape[0]`` distances.
+    ``intervals``, ``sigmas`` and ``rows`` (``(INVERSE_ORDER, n)``) are scratch for ``n >= d.size``.
     """
     count = d.shape[0]
     ordered = True
@@ -290,7 +280,7 @@ def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatAr
                 out[p] = start + (u_nodes[j + 1] - start) * sigma
             return -1
         width = 0.5 * (u_nodes[j + 1] - start)
-        for p in range(count):  # _clenshaw, written out
+        for p in range(count):  # Clenshaw as in _param_chebyshev
             sigma = (sigmas[p] - s_start) / span if span > 0.0 else 0.0
             y = 2.0 * sigma - 1.0
             upper = 0.0
@@ -321,7 +311,7 @@ def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatAr
         j = intervals[p]
         for k in range(INVERSE_ORDER):
             rows[k, p] = inverse[j, k]
-    for p in range(count):  # _clenshaw, written out
+    for p in range(count):  # Clenshaw as in _param_chebyshev
         sigma = sigmas[p]
         y = 2.0 * sigma - 1.0
         upper = 0.0
@@ -445,7 +435,7 @@ def _buffer_param(buffer: FloatArray, d: float) -> float:
     sigma = (d - buffer[s_nodes + low]) / span if span > 0.0 else 0.0
     if order == 0:
         return start + (buffer[u_nodes + low + 1] - start) * sigma
-    row = inverse + low * order  # _clenshaw, written out
+    row = inverse + low * order  # Clenshaw as in _param_chebyshev
     y = 2.0 * sigma - 1.0
     upper = 0.0
     lower = 0.0
