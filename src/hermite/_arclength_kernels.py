@@ -218,8 +218,8 @@ def _evaluate_by_distance(
 
 
 # Queries run in blocks of _BLOCK distances, a pass at a time, so that the compiler overlaps and
-# vectorises them. A block of sorted distances within one interval (most blocks of sorted input)
-# is found from its ends alone, and its inverse row is then a constant of a vectorised loop.
+# vectorises them. A sorted block is cut into runs within one interval, each located once, whose
+# inverse row is then a constant of a vectorised loop.
 # The results are those of the one-distance functions above, bit for bit.
 _BLOCK = 256
 
@@ -244,12 +244,6 @@ def _guess_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray,
 
 
 @kernel(nogil=True)
-def _settled_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray, d: float) -> int:
-    """:func:`locate_interval` as a call, for the few distances :func:`_guess_interval` misses."""
-    return locate_interval(buckets, scale, s_nodes, d)
-
-
-@kernel(nogil=True)
 def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatArray,
                       buckets: FloatArray, scale: float, length: float, closed: bool,
                       clamp: bool, d: FloatArray, intervals: np.ndarray, sigmas: FloatArray,
@@ -266,38 +260,43 @@ def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatAr
             return p
         sigmas[p] = x
         ordered = ordered and (p == 0 or sigmas[p - 1] <= x)
-    j, settled = _guess_interval(buckets, scale, s_nodes, sigmas[0])
-    if not settled:
-        j = _settled_interval(buckets, scale, s_nodes, sigmas[0])
-    if ordered and j < s_nodes.shape[0] - 2 and sigmas[count - 1] < s_nodes[j + 1]:
-        # every distance in interval j: its nodes and inverse row are constants of the loops
-        s_start = s_nodes[j]
-        span = s_nodes[j + 1] - s_start
-        start = u_nodes[j]
+    first = 0
+    while ordered and first < count:  # runs of sorted distances in one interval each
+        j, settled = _guess_interval(buckets, scale, s_nodes, sigmas[first])
+        if not settled:
+            j = locate_interval(buckets, scale, s_nodes, sigmas[first])
+        s_start, end, start = s_nodes[j], s_nodes[j + 1], u_nodes[j]
+        stop = first + 1
+        while stop < count and sigmas[stop] < end:  # then its interval is j too
+            stop += 1
+        span = end - s_start  # the interval's nodes and inverse row: constants of the loops
         if inverse.shape[1] == 0:
-            for p in range(count):
+            for p in range(first, stop):
                 sigma = (sigmas[p] - s_start) / span if span > 0.0 else 0.0
                 out[p] = start + (u_nodes[j + 1] - start) * sigma
-            return -1
-        width = 0.5 * (u_nodes[j + 1] - start)
-        for p in range(count):  # Clenshaw as in _param_chebyshev
-            sigma = (sigmas[p] - s_start) / span if span > 0.0 else 0.0
-            y = 2.0 * sigma - 1.0
-            upper = 0.0
-            lower = 0.0
-            for k in range(INVERSE_ORDER - 1, 0, -1):
-                temp = 2.0 * y * upper - lower + inverse[j, k]
-                lower = upper
-                upper = temp
-            x = y * upper - lower + inverse[j, 0]
-            x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
-            out[p] = start + width * (x + 1.0)
+        else:
+            width = 0.5 * (u_nodes[j + 1] - start)
+            for p in range(first, stop):  # Clenshaw as in _param_chebyshev
+                sigma = (sigmas[p] - s_start) / span if span > 0.0 else 0.0
+                y = 2.0 * sigma - 1.0
+                upper = 0.0
+                lower = 0.0
+                for k in range(INVERSE_ORDER - 1, 0, -1):
+                    temp = 2.0 * y * upper - lower + inverse[j, k]
+                    lower = upper
+                    upper = temp
+                x = y * upper - lower + inverse[j, 0]
+                x = -1.0 if (x < -1.0 or sigma <= 0.0) else (
+                    1.0 if (x > 1.0 or sigma >= 1.0) else x)  # fmt: skip
+                out[p] = start + width * (x + 1.0)
+        first = stop
+    if ordered:
         return -1
     for p in range(count):
         x = sigmas[p]
         j, settled = _guess_interval(buckets, scale, s_nodes, x)
         if not settled:
-            j = _settled_interval(buckets, scale, s_nodes, x)
+            j = locate_interval(buckets, scale, s_nodes, x)
         intervals[p] = j
         span = s_nodes[j + 1] - s_nodes[j]
         sigmas[p] = (x - s_nodes[j]) / span if span > 0.0 else 0.0
