@@ -1033,3 +1033,21 @@ def test_public_queries_across_a_point_segment(mode):
     np.testing.assert_array_equal(frames.orientation_by_distance(d), expected_q)
     got = np.stack(frames.frames_by_distance(d), axis=1)
     np.testing.assert_array_equal(got, expected_frames)
+
+
+def test_float_arrays_are_read_as_they_are_and_refused_as_before():
+    """A C-contiguous float64 array goes to the kernel without a copy, unchanged; a non-finite
+    distance is refused as such even after one outside the curve (as_float_array's check came
+    first), and an array that is not one (a view with strides, a list) gives the same rows."""
+    _, frames, d = orient_case(False, "certified", "frenet", "keys")
+    length = frames.table.length
+    mixed = np.array([0.5, length + 1.0, np.inf])
+    with pytest.raises(ValueError, match="`d` must be finite"):
+        frames.orientation_by_distance(mixed, "error")
+    with pytest.raises(ValueError, match=f"got {length + 1.0!r} at index 1"):
+        frames.orientation_by_distance(mixed[:2], "error")
+    wide = np.stack([d, d], axis=1)  # a strided column
+    expected = frames.orientation_by_distance(d)
+    np.testing.assert_array_equal(frames.orientation_by_distance(wide[:, 1]), expected)
+    np.testing.assert_array_equal(frames.orientation_by_distance(list(d)), expected)
+    np.testing.assert_array_equal(d, wide[:, 0])  # inputs left alone

@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any, Literal
+from typing import Any, Literal, TypeGuard
 
 import numpy as np
 import numpy.typing as npt
@@ -87,6 +87,11 @@ _PARALLEL = _frame_math.PARALLEL  # |T x up| below this counts as parallel
 _DEFAULT_TOLERANCE = 1e-10  # radians: the default bound on the transported normal's angle error
 _TOLERANCE_RANGE = (1e-12, 1e-2)
 _CHUNK_QUERIES = 65536  # distances per thread at least, as the arc-length table splits them
+
+
+def _contiguous_floats(d: object) -> TypeGuard[FloatArray]:
+    """Whether ``d`` is a C-contiguous float64 ndarray (no subclass): the kernels read it as is."""
+    return type(d) is np.ndarray and d.dtype == np.float64 and d.flags.c_contiguous
 
 
 class FrameTable:
@@ -466,15 +471,16 @@ class FrameTable:
         clamp = self._clamp
         if out_of_range is not None:
             clamp = check_choice(out_of_range, "out_of_range", OUT_OF_RANGE) == "clamp"
-        distances = as_float_array(d, "d")
-        flat = distances.reshape(-1)
+        distances: FloatArray = d if _contiguous_floats(d) else as_float_array(d, "d")
+        flat = distances.reshape(-1)  # read, never written
         out = np.empty((flat.size, width))
         arc, buffer = self._arc, self._buffer
         bad = _threads.in_parallel(
             lambda d, o: _frame_query_kernels.orient(arc, buffer, d, clamp, o),
             flat, out, _CHUNK_QUERIES,
         )  # fmt: skip
-        if bad >= 0:
+        if bad >= 0:  # not finite (as_float_array says so first, as it did), or outside
+            as_float_array(distances, "d")
             self._raise_outside(flat)
         return out, distances.shape
 
