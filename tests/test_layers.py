@@ -36,7 +36,8 @@ LAYERS: list[tuple[str, list[str]]] = [
     (
         "arc length",
         [
-            "_arclength_build_kernels", "_arclength_kernels", "_closest_near_kernels",
+            "_arclength_build_kernels", "_interval_kernels", "_arclength_kernels",
+            "_closest_near_kernels",
             "_arclength_reference",
             "_arclength_build", "_arclength_queries", "arclength", "accuracy",
         ],

@@ -19,6 +19,12 @@ import math
 import numba as nb
 import numpy as np
 
+from hermite._interval_kernels import BLOCK as BLOCK
+from hermite._interval_kernels import Sections as Sections
+from hermite._interval_kernels import _unpack as _unpack
+from hermite._interval_kernels import _wrap as _wrap
+from hermite._interval_kernels import block_parameters
+from hermite._interval_kernels import locate_interval as locate_interval
 from hermite._jit import kernel, readonly_array
 from hermite._kernel_tools import speed
 from hermite._quadrature import GL_NODES, GL_WEIGHTS, INVERSE_ORDER, ZERO_SPEED
@@ -44,80 +50,6 @@ __all__ = [
     "sample",
     "sample_one",
 ]
-
-Sections = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
-
-
-@kernel(nogil=True)
-def _unpack(buffer: FloatArray) -> Sections:
-    """The sections of :class:`hermite._table_layout.TableViews`, as a tuple of views."""
-    n_segments, dim, m = int(buffer[N_SEGMENTS]), int(buffer[DIM]), int(buffer[N_INTERVALS])
-    order, n_buckets = int(buffer[ORDER]), int(buffer[N_BUCKETS])
-    o = int(buffer[OFFSETS])
-    coefficients = buffer[o : o + n_segments * 4 * dim].reshape((n_segments, 4, dim))
-    o = int(buffer[OFFSETS + 1])
-    u_nodes = buffer[o : o + m + 1]
-    o = int(buffer[OFFSETS + 2])
-    s_nodes = buffer[o : o + m + 1]
-    o = int(buffer[OFFSETS + 3])
-    inverse = buffer[o : o + m * order].reshape((m, order))
-    o = int(buffer[OFFSETS + 4])
-    buckets = buffer[o : o + n_buckets + 1]
-    o = int(buffer[OFFSETS + 5])
-    segment_first = buffer[o : o + n_segments + 1]
-    return coefficients, u_nodes, s_nodes, inverse, buckets, segment_first
-
-
-@kernel(nogil=True, inline="always")
-def locate_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray, d: float) -> int:
-    """Last interval ``j`` with ``s_nodes[j] <= d`` (``d`` already in [0, length]).
-
-    A zero-length interval (repeated points) gives way to the interval before it, which ends
-    at the same distance and has a tangent there.
-    """
-    m = s_nodes.shape[0] - 1
-    n_buckets = buckets.shape[0] - 1
-    bucket = int(d * scale)
-    bucket = min(max(bucket, 0), n_buckets - 1)
-    low = int(buckets[bucket])
-    while low > 0 and s_nodes[low] > d:  # rounding in the bucket index
-        low -= 1
-    # Most buckets hold at most one more interval start: one step as a select, not a branch
-    # (random distances mispredict a branch here half the time), then search only if needed.
-    step = min(low + 1, m - 1)
-    low = step if s_nodes[step] <= d else low
-    if low < m - 1 and s_nodes[low + 1] <= d:
-        high = max(int(buckets[bucket + 1]), low + 1)
-        while high < m - 1 and s_nodes[high + 1] <= d:
-            high += 1
-        while low < high:
-            middle = (low + high + 1) >> 1
-            if s_nodes[middle] <= d:
-                low = middle
-            else:
-                high = middle - 1
-    while low > 0 and s_nodes[low + 1] == s_nodes[low]:  # a point: use the interval before,
-        low -= 1  # which ends here and has a tangent
-    return low
-
-
-@kernel(nogil=True, inline="always")
-def _wrap(d: float, length: float, closed: bool, clamp: bool) -> float:
-    """Wrap or clamp a distance into [0, length].
-
-    Returns NaN when ``d`` is not finite, or outside an open curve that does not clamp.
-    """
-    if not math.isfinite(d):
-        return math.nan
-    if closed:
-        if length == 0.0:
-            return 0.0
-        return min(d % length, length)  # float % is exact, even after many laps
-    if d < 0.0:
-        return 0.0 if clamp else math.nan
-    if d > length:
-        return length if clamp else math.nan
-    return d
 
 
 @kernel(nogil=True, inline="always")
@@ -217,118 +149,6 @@ def _evaluate_by_distance(
         out[row, j] = (second[j] - dot / squared * first[j]) / squared
 
 
-# Queries run in blocks of _BLOCK distances, a pass at a time, so that the compiler overlaps and
-# vectorises them. A sorted block is cut into runs within one interval, each located once, whose
-# inverse row is then a constant of a vectorised loop.
-# The results are those of the one-distance functions above, bit for bit.
-_BLOCK = 256
-
-
-@kernel(nogil=True, inline="always")
-def _guess_interval(buckets: FloatArray, scale: float, s_nodes: FloatArray,
-                    d: float) -> tuple[int, bool]:  # fmt: skip
-    """:func:`locate_interval` in its usual case (selects: branches mispredict), and if it is.
-
-    The usual case: the bucket holds at most one more interval start, and no point interval.
-    """
-    m = s_nodes.shape[0] - 1
-    bucket = min(max(int(d * scale), 0), buckets.shape[0] - 2)
-    low = int(buckets[bucket])
-    low = low - 1 if (low > 0) & (s_nodes[low] > d) else low  # & and |: no short circuits
-    step = min(low + 1, m - 1)
-    low = step if s_nodes[step] <= d else low
-    unsettled = ((low > 0) & ((s_nodes[low] > d) | (s_nodes[low + 1] == s_nodes[low]))) | (
-        (low < m - 1) & (s_nodes[low + 1] <= d)
-    )
-    return low, not unsettled
-
-
-@kernel(nogil=True)
-def _block_parameters(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatArray,
-                      buckets: FloatArray, scale: float, length: float, closed: bool,
-                      clamp: bool, d: FloatArray, intervals: np.ndarray, sigmas: FloatArray,
-                      rows: FloatArray, out: FloatArray) -> int:  # fmt: skip
-    """Parameters at the distances ``d`` into ``out``: the index of the first bad one, or -1.
-
-    ``intervals``, ``sigmas`` and ``rows`` (``(INVERSE_ORDER, n)``) are scratch for ``n >= d.size``.
-    """
-    count = d.shape[0]
-    ordered = True
-    for p in range(count):
-        x = _wrap(d[p], length, closed, clamp)
-        if math.isnan(x):
-            return p
-        sigmas[p] = x
-        ordered = ordered and (p == 0 or sigmas[p - 1] <= x)
-    first = 0
-    while ordered and first < count:  # runs of sorted distances in one interval each
-        j, settled = _guess_interval(buckets, scale, s_nodes, sigmas[first])
-        if not settled:
-            j = locate_interval(buckets, scale, s_nodes, sigmas[first])
-        s_start, end, start = s_nodes[j], s_nodes[j + 1], u_nodes[j]
-        stop = first + 1
-        while stop < count and sigmas[stop] < end:  # then its interval is j too
-            stop += 1
-        span = end - s_start  # the interval's nodes and inverse row: constants of the loops
-        if inverse.shape[1] == 0:
-            for p in range(first, stop):
-                sigma = (sigmas[p] - s_start) / span if span > 0.0 else 0.0
-                out[p] = start + (u_nodes[j + 1] - start) * sigma
-        else:
-            width = 0.5 * (u_nodes[j + 1] - start)
-            for p in range(first, stop):  # Clenshaw as in _param_chebyshev
-                sigma = (sigmas[p] - s_start) / span if span > 0.0 else 0.0
-                y = 2.0 * sigma - 1.0
-                upper = 0.0
-                lower = 0.0
-                for k in range(INVERSE_ORDER - 1, 0, -1):
-                    temp = 2.0 * y * upper - lower + inverse[j, k]
-                    lower = upper
-                    upper = temp
-                x = y * upper - lower + inverse[j, 0]
-                x = -1.0 if (x < -1.0 or sigma <= 0.0) else (
-                    1.0 if (x > 1.0 or sigma >= 1.0) else x)  # fmt: skip
-                out[p] = start + width * (x + 1.0)
-        first = stop
-    if ordered:
-        return -1
-    for p in range(count):
-        x = sigmas[p]
-        j, settled = _guess_interval(buckets, scale, s_nodes, x)
-        if not settled:
-            j = locate_interval(buckets, scale, s_nodes, x)
-        intervals[p] = j
-        span = s_nodes[j + 1] - s_nodes[j]
-        sigmas[p] = (x - s_nodes[j]) / span if span > 0.0 else 0.0
-    if inverse.shape[1] == 0:  # a chord table: linear
-        for p in range(count):
-            j = intervals[p]
-            start = u_nodes[j]
-            out[p] = start + (u_nodes[j + 1] - start) * sigmas[p]
-        return -1
-    for p in range(count):  # the rows side by side, so that the loop below vectorises
-        j = intervals[p]
-        for k in range(INVERSE_ORDER):
-            rows[k, p] = inverse[j, k]
-    for p in range(count):  # Clenshaw as in _param_chebyshev
-        sigma = sigmas[p]
-        y = 2.0 * sigma - 1.0
-        upper = 0.0
-        lower = 0.0
-        for k in range(INVERSE_ORDER - 1, 0, -1):
-            temp = 2.0 * y * upper - lower + rows[k, p]
-            lower = upper
-            upper = temp
-        x = y * upper - lower + rows[0, p]
-        x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
-        sigmas[p] = x
-    for p in range(count):
-        j = intervals[p]
-        start = u_nodes[j]
-        out[p] = start + 0.5 * (u_nodes[j + 1] - start) * (sigmas[p] + 1.0)
-    return -1
-
-
 @kernel(nb.int64(readonly_array(1), readonly_array(1), nb.boolean, nb.float64[::1]), nogil=True)
 def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) -> int:
     """Spline parameter at each distance; the index of the first bad distance, or -1.
@@ -337,11 +157,11 @@ def param_at(buffer: FloatArray, d: FloatArray, clamp: bool, out: FloatArray) ->
     """
     _, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
     scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
-    intervals, sigmas = np.empty(_BLOCK, dtype=np.int64), np.empty(_BLOCK)
-    rows = np.empty((INVERSE_ORDER, _BLOCK))
-    for first in range(0, d.shape[0], _BLOCK):
-        stop = min(first + _BLOCK, d.shape[0])
-        bad = _block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed, clamp,
+    intervals, sigmas = np.empty(BLOCK, dtype=np.int64), np.empty(BLOCK)
+    rows = np.empty((INVERSE_ORDER, BLOCK))
+    for first in range(0, d.shape[0], BLOCK):
+        stop = min(first + BLOCK, d.shape[0])
+        bad = block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed, clamp,
                                 d[first:stop], intervals, sigmas, rows,
                                 out[first:stop])  # fmt: skip
         if bad >= 0:
@@ -382,12 +202,12 @@ def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatAr
     coefficients, u_nodes, s_nodes, inverse, buckets, _ = _unpack(buffer)
     scale, length, closed = buffer[BUCKET_SCALE], buffer[LENGTH], buffer[CLOSED] != 0.0
     n_segments, _, dim = coefficients.shape
-    intervals, sigmas, u = np.empty(_BLOCK, dtype=np.int64), np.empty(_BLOCK), np.empty(_BLOCK)
-    rows = np.empty((INVERSE_ORDER, _BLOCK))
+    intervals, sigmas, u = np.empty(BLOCK, dtype=np.int64), np.empty(BLOCK), np.empty(BLOCK)
+    rows = np.empty((INVERSE_ORDER, BLOCK))
     first_scratch, second_scratch = np.empty(dim), np.empty(dim)
-    for first in range(0, d.shape[0], _BLOCK):
-        count = min(_BLOCK, d.shape[0] - first)
-        bad = _block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed,
+    for first in range(0, d.shape[0], BLOCK):
+        count = min(BLOCK, d.shape[0] - first)
+        bad = block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed,
                                 clamp, d[first : first + count], intervals, sigmas, rows,
                                 u)  # fmt: skip
         if bad >= 0:

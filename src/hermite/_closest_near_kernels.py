@@ -10,8 +10,9 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from hermite._arclength_kernels import _distance, _param_chebyshev, _param_linear, _unpack, _wrap
+from hermite._arclength_kernels import _distance, _param_chebyshev, _param_linear
 from hermite._closest_kernels import range_search
+from hermite._interval_kernels import _unpack, _wrap
 from hermite._jit import kernel, readonly_array
 from hermite._table_layout import BUCKET_SCALE, CERTIFIED, CLOSED, LENGTH, ORDER
 from hermite._validation import FloatArray
