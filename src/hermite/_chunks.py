@@ -229,8 +229,8 @@ class Chunks:
     """A curve as chunks of segments, with the first segment and distance of every chunk."""
 
     __slots__ = (
-        "certified", "chunks", "closed", "counts", "dim", "lengths", "live",
-        "offsets", "samples", "size", "starts", "tail", "tolerance",
+        "_last", "certified", "chunks", "closed", "counts", "dim", "lengths", "live",
+        "n_segments", "offsets", "samples", "size", "starts", "tail", "tolerance",
     )  # fmt: skip
 
     def __init__(
@@ -255,6 +255,8 @@ class Chunks:
         self.counts, self.lengths = read_only(counts), read_only(lengths)
         self.starts = read_only(np.concatenate([[0], np.cumsum(counts)]))
         self.offsets = read_only(np.concatenate([[0.0], np.cumsum(lengths)]))
+        self.n_segments = int(self.starts[-1])
+        self._last = (0, chunks[0].n_segments, chunks[0].points)  # the chunk point() last read
         live = len(chunks) - 1
         while live > 0 and lengths[live] == 0.0:
             live -= 1
@@ -298,10 +300,6 @@ class Chunks:
     # -- the curve ---------------------------------------------------------------------------
 
     @property
-    def n_segments(self) -> int:
-        return int(self.starts[-1])
-
-    @property
     def length(self) -> float:
         return float(self.offsets[-1])
 
@@ -314,8 +312,13 @@ class Chunks:
         """Point ``index`` (in ``[0, n_points)``)."""
         if self.tail is not None and index == self.n_segments:
             return self.tail
-        c = self.chunk_of(index)
-        point: FloatArray = self.chunks[c].points[index - int(self.starts[c])]
+        start, stop, points = self._last  # an edit reads nearby points: mostly the same chunk
+        if not start <= index < stop:
+            c = self.chunk_of(index)
+            start, points = int(self.starts[c]), self.chunks[c].points
+            stop = start + points.shape[0]
+            self._last = (start, stop, points)
+        point: FloatArray = points[index - start]
         return point
 
     def points(self) -> FloatArray:
