@@ -61,3 +61,50 @@ def reference(points, d):
 
 
 _REFERENCES: dict[int, ArcLengthTable] = {}
+
+
+@pytest.fixture(scope="module")
+def long_path():
+    """A million segments with chord tables (4 per segment): a certified build takes minutes."""
+    points = np.random.default_rng(12345).uniform(0.0, 10.0, (1_000_001, 3))
+    return EditablePath(points, alpha=0.0, samples_per_segment=4)
+
+
+@pytest.mark.parametrize("kind", ["baseline-full-rebuild", "hermite-edit"])
+def test_move_one_point_of_a_million_segments(benchmark, long_path, kind):
+    # the edit's own work does not grow with the path: only its O(n / 256) list of chunk
+    # references and cumulative lengths does (about 4,000 chunks here)
+    n = long_path.n_segments
+    benchmark.group = f"move one point, {n} segments, chord table"
+    k = n // 2
+    target = long_path.points[k] + np.array([0.5, -0.25, 0.125])
+    if kind == "baseline-full-rebuild":
+        moved_points = long_path.points.copy()
+        moved_points[k] = target
+
+        def run():
+            return EditablePath(moved_points, alpha=0.0, samples_per_segment=4)
+
+        result = benchmark.pedantic(run, rounds=3, iterations=1)
+    else:
+        long_path.move(k, target)  # warm-up
+        result = benchmark(long_path.move, k, target)
+    assert result.n_segments == n
+    assert result.length > 0.0
+
+
+@pytest.mark.parametrize("kind", ["baseline-table", "hermite-path"])
+def test_queries_on_an_edited_path(benchmark, path, kind):
+    # 100,000 random distances on a path the edits left in chunks, against the table of the
+    # same curve: the path groups them by chunk, the table has one bucket index
+    n = path.n_segments
+    benchmark.group = f"100000 random distances, edited path of {n} segments"
+    edited = path.move(n // 2, path.points[n // 2] + 0.5)
+    d = np.random.default_rng(0).uniform(0.0, edited.length, 100_000)
+    query = edited.table.sample_by_distance if kind == "baseline-table" else (
+        edited.sample_by_distance
+    )  # fmt: skip
+    query(d)  # warm-up
+    result = benchmark(query, d)
+    np.testing.assert_allclose(result, edited.table.sample_by_distance(d), rtol=0,
+                               atol=1e-9 * edited.length)  # fmt: skip

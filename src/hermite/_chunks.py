@@ -431,54 +431,62 @@ class Chunks:
 
     # -- queries: grouped by chunk, answered by the table kernels on each chunk's buffer ---------
 
-    def _groups(self, chunk: npt.NDArray[np.intp]) -> list[tuple[int, npt.NDArray[np.intp]]]:
-        """Each chunk that queries fall in, with those queries' indices."""
-        if chunk.size == 0:
-            return []
-        first = int(chunk[0])
-        if chunk.size == 1 or bool((chunk == first).all()):
-            return [(first, np.arange(chunk.size))]
+    def _each_chunk(
+        self,
+        chunk: npt.NDArray[np.intp] | None,
+        local: FloatArray,
+        out: FloatArray,
+        answer: Callable[[int, FloatArray, FloatArray], None],
+    ) -> FloatArray:
+        """``answer(c, queries, out)`` for the queries of each chunk ``c`` (None: all chunk 0).
+
+        Queries in one chunk go straight through; others are grouped by a stable sort.
+        """
+        if chunk is None or chunk.size == 0 or bool((chunk == chunk[0]).all()):
+            answer(0 if chunk is None or chunk.size == 0 else int(chunk[0]), local, out)
+            return out
         order = np.argsort(chunk, kind="stable")
         ordered = chunk[order]
         cuts = np.flatnonzero(ordered[1:] != ordered[:-1]) + 1
-        edges = [0, *cuts.tolist(), chunk.size]
-        return [(int(ordered[a]), order[a:b]) for a, b in itertools.pairwise(edges)]
+        for a, b in itertools.pairwise([0, *cuts.tolist(), chunk.size]):
+            rows = order[a:b]
+            part = np.empty((b - a, *out.shape[1:]))
+            answer(int(ordered[a]), local[rows], part)  # local[rows] is a contiguous copy
+            out[rows] = part
+        return out
 
-    def _by_distance(self, d: FloatArray) -> tuple[npt.NDArray[np.intp], FloatArray]:
+    def _by_distance(self, d: FloatArray) -> tuple[npt.NDArray[np.intp] | None, FloatArray]:
         """Chunk and distance within it of each distance in ``[0, length]``."""
+        if len(self.chunks) == 1:
+            return None, d
         chunk = np.searchsorted(self.offsets, d, side="right") - 1  # d >= 0: chunk >= 0
         np.minimum(chunk, self.live, out=chunk)  # past the end: the last chunk with a length
         return chunk, d - self.offsets[chunk]
 
     def param_at(self, d: FloatArray) -> FloatArray:
         """Parameters at flat distances ``d`` already in ``[0, length]``."""
-        chunk, local = self._by_distance(d)
-        out = np.empty(d.shape[0])
-        for c, rows in self._groups(chunk):
-            part = np.empty(rows.shape[0])
-            _kernels.param_at(self.chunks[c].buffer, np.ascontiguousarray(local[rows]), True, part)
-            out[rows] = part + self.starts[c]
-        return out
+
+        def answer(c: int, local: FloatArray, out: FloatArray) -> None:
+            _kernels.param_at(self.chunks[c].buffer, local, True, out)
+            out += self.starts[c]
+
+        return self._each_chunk(*self._by_distance(d), np.empty(d.shape[0]), answer)
 
     def sample(self, d: FloatArray, nu: int, dim: int) -> FloatArray:
         """Points (or unit tangents, curvature vectors) at flat distances in ``[0, length]``."""
-        chunk, local = self._by_distance(d)
-        out = np.empty((d.shape[0], dim))
-        for c, rows in self._groups(chunk):
-            part = np.empty((rows.shape[0], dim))
-            _kernels.sample(self.chunks[c].buffer, np.ascontiguousarray(local[rows]), nu, True,
-                            part)  # fmt: skip
-            out[rows] = part
-        return out
+
+        def answer(c: int, local: FloatArray, out: FloatArray) -> None:
+            _kernels.sample(self.chunks[c].buffer, local, nu, True, out)
+
+        return self._each_chunk(*self._by_distance(d), np.empty((d.shape[0], dim)), answer)
 
     def distance_at(self, u: FloatArray) -> FloatArray:
         """Distances at flat parameters ``u`` already in ``[0, n_segments]`` (``< n`` if closed)."""
         chunk = np.searchsorted(self.starts, u, side="right") - 1  # u >= 0: chunk >= 0
         np.minimum(chunk, len(self.chunks) - 1, out=chunk)
-        local = u - self.starts[chunk]
-        out = np.empty(u.shape[0])
-        for c, rows in self._groups(chunk):
-            part = np.empty(rows.shape[0])
-            _kernels.distance_at(self.chunks[c].buffer, np.ascontiguousarray(local[rows]), part)
-            out[rows] = part + self.offsets[c]
-        return out
+
+        def answer(c: int, local: FloatArray, out: FloatArray) -> None:
+            _kernels.distance_at(self.chunks[c].buffer, local, out)
+            out += self.offsets[c]
+
+        return self._each_chunk(chunk, u - self.starts[chunk], np.empty(u.shape[0]), answer)

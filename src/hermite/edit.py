@@ -337,12 +337,11 @@ class EditablePath:
         """Flat distances wrapped (closed) or clamped into ``[0, length]``, and their shape."""
         assert self._chunks is not None
         clamp = _clamps(out_of_range)
-        distances = as_float_array(d, "d")  # finite
+        distances = as_float_array(d, "d")  # finite, and a copy of our own: changed in place
         flat, length = distances.reshape(-1), self._chunks.length
         if self._options.closed:
-            return (np.minimum(flat % length, length) if length > 0.0 else flat * 0.0), (
-                distances.shape
-            )
+            np.remainder(flat, length if length > 0.0 else np.inf, out=flat)
+            return np.minimum(flat, length, out=flat), distances.shape
         if not clamp:
             outside = (flat < 0.0) | (flat > length)
             if outside.any():
@@ -352,7 +351,7 @@ class EditablePath:
                     f"`d` must lie in [0, {length!r}] on this open curve with "
                     f"out_of_range='error', got {float(flat[index])!r} at index {where}"
                 )
-        return np.minimum(np.maximum(flat, 0.0), length), distances.shape
+        return np.minimum(np.maximum(flat, 0.0, out=flat), length, out=flat), distances.shape
 
     # -- edits ---------------------------------------------------------------------------------
 
