@@ -136,8 +136,9 @@ def warm_up(progress: Callable[[int, int, str], object] | None = None) -> None:
         table.distance_at([0.5])
         table.closest_distance([0.5, 0.5, 0.0], near=0.5, window=0.5)
     for mode in ("rotation_minimizing", "up_vector"):  # the angle pieces; the node kernels
-        frames = FrameTable(ArcLengthTable(path), mode=mode)
+        frames = FrameTable(ArcLengthTable(path), mode=mode, roll=([0.0, 1.0], [0.0, 0.1]))
         frames.transform_by_distance([0.5, 1.0])
+        frames.frames_by_distance([0.5, 1.0])
         frames.orientation_by_distance(0.5)
     table = ArcLengthTable(path)
     table.closest_distance([[0.5, 0.5, 0.0]])

@@ -13,7 +13,12 @@ is scipy's PCHIP evaluation (a power sum from the interval's start) done the sam
 A batch runs in blocks of :data:`BLOCK` distances, one tight loop per step over each block
 (parameters, curve values, frames), with the table kind and the frame mode chosen outside the
 loops: short loop bodies let the processor overlap the dependent Clenshaw and Horner chains
-of consecutive distances, and the block's scratch stays in the first-level cache.
+of consecutive distances, and the block's scratch stays in the first-level cache. The node
+modes, and rotation-minimizing frames asked for with their frames, end each block with the
+frame step's own kernel (:func:`hermite._rmf_kernels.query_rmf`,
+:func:`hermite._frames_kernels.query_frames`); rotation-minimizing quaternions alone (the
+game loop's query) take each piece's angle in one pass, searching only the pieces of the
+distance's segment (:func:`hermite._frame_math.piece_ranges`), then the frames in another.
 """
 
 from __future__ import annotations
@@ -51,10 +56,10 @@ from hermite._frame_math import (
     ROTATION_MINIMIZING,
     STEP_WIDTH,
 )
-from hermite._frames_kernels import node_normal, rotate_in_place, store_frame
+from hermite._frames_kernels import node_normal, query_frames, rotate_in_place, store_frame
 from hermite._jit import kernel, readonly_array
 from hermite._quadrature import INVERSE_ORDER
-from hermite._rmf_kernels import rmf_angle, rmf_normal
+from hermite._rmf_kernels import query_rmf, rmf_angle, rmf_normal
 from hermite._table_layout import BUCKET_SCALE, ORDER
 from hermite._validation import FloatArray
 
@@ -246,34 +251,25 @@ def _block_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
         _finish(t, normal, angles[k], body, world, rows, out[first + k])
 
 
-@kernel(nogil=True)
-def _block_nodes(nodes: FloatArray, steps: FloatArray, mode: int, up: FloatArray,
-                 threshold: float, x: FloatArray, points: FloatArray, tangents: FloatArray,
-                 curvatures: FloatArray, angles: FloatArray, body: FloatArray, count: int,
-                 out: FloatArray, first: int) -> None:  # fmt: skip
-    """Frenet or up-vector rows of a block."""
-    carried, candidate, normal = np.empty(3), np.empty(3), np.empty(3)
-    world, rows = np.empty((3, 3)), np.empty((3, 3))
-    for k in range(count):
-        t = tangents[k]
-        node_normal(nodes, steps, mode, up, threshold, x[k], points[k], t, curvatures[k],
-                    carried, candidate, normal)  # fmt: skip
-        _finish(t, normal, angles[k], body, world, rows, out[first + k])
-
-
 @kernel(nogil=True, inline="always")
 def _finish(tangent: FloatArray, normal: FloatArray, angle: float, body: FloatArray,
             world: FloatArray, frame: FloatArray, row: FloatArray) -> None:  # fmt: skip
-    """Roll ``normal`` about ``tangent`` by ``angle``; the quaternion into ``row[:4]``.
-
-    With a wide ``row`` (13), the frame's rows T, N, B into ``row[4:]`` too.
-    """
+    """Roll ``normal`` about ``tangent`` by ``angle``; the quaternion into ``row[:4]``."""
     rotate_in_place(normal, tangent, angle)
     store_frame(tangent, normal, body, world, frame, row)
-    if row.shape[0] == _WIDE:
-        for i in range(3):
-            for j in range(3):
-                row[4 + 3 * i + j] = frame[i, j]
+
+
+@kernel(nogil=True)
+def _block_rows(frames: FloatArray, quaternions: FloatArray, count: int, out: FloatArray,
+                first: int) -> None:  # fmt: skip
+    """A block's quaternions into ``out[first:first + count, :4]`` (and frames, if wide)."""
+    for k in range(count):
+        for j in range(4):
+            out[first + k, j] = quaternions[k, j]
+        if out.shape[1] == _WIDE:
+            for i in range(3):
+                for j in range(3):
+                    out[first + k, 4 + 3 * i + j] = frames[k, i, j]
 
 
 @kernel(
@@ -303,6 +299,7 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
     intervals = np.empty(BLOCK, dtype=np.int64)
     tangents, points = np.empty((BLOCK, 3)), np.empty((BLOCK, 3))
     curvatures = np.empty((BLOCK, 3)) if mode == 1 else tangents
+    frames_block, quaternions = np.empty((BLOCK, 3, 3)), np.empty((BLOCK, 4))
     first_scratch, second_scratch = np.empty(3), np.empty(3)
     for first in range(0, d.shape[0], BLOCK):
         count = min(BLOCK, d.shape[0] - first)
@@ -314,17 +311,23 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
                       count, angles)  # fmt: skip
         _block_values(coefficients_3d, u, count, 1, closed, tangents, first_scratch,
                       second_scratch)  # fmt: skip
-        if mode == ROTATION_MINIMIZING:
+        if mode == ROTATION_MINIMIZING and out.shape[1] != _WIDE:  # quaternions alone
             _block_rmf(bounds, helpers, series, offsets, ranges, u, tangents, angles, body, count,
                        out, first)  # fmt: skip
             continue
-        _block_values(coefficients_3d, u, count, 0, closed, points, first_scratch,
-                      second_scratch)  # fmt: skip
-        if mode == 1:
-            _block_values(coefficients_3d, u, count, 2, closed, curvatures, first_scratch,
+        if mode == ROTATION_MINIMIZING:  # with the frames: the frame step's kernel
+            query_rmf(bounds, helpers, series, offsets, u[:count], tangents[:count],
+                      angles[:count], body, frames_block[:count], quaternions[:count])  # fmt: skip
+        else:
+            _block_values(coefficients_3d, u, count, 0, closed, points, first_scratch,
                           second_scratch)  # fmt: skip
-        _block_nodes(nodes, steps, mode, up, threshold, x, points, tangents, curvatures, angles,
-                     body, count, out, first)  # fmt: skip
+            if mode == 1:
+                _block_values(coefficients_3d, u, count, 2, closed, curvatures, first_scratch,
+                              second_scratch)  # fmt: skip
+            query_frames(nodes, steps, mode, up, threshold, x[:count], points[:count],
+                         tangents[:count], curvatures[:count], angles[:count], body,
+                         frames_block[:count], quaternions[:count])  # fmt: skip
+        _block_rows(frames_block, quaternions, count, out, first)
     return -1
 
 

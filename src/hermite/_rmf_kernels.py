@@ -347,19 +347,21 @@ def build_rmf(
 
 
 @kernel(
-    nb.void(
-        readonly_array(2), readonly_array(2), readonly_array(1),
-        nb.types.Array(nb.int64, 1, "C", readonly=True), readonly_array(1),
+    *(nb.void(
+        readonly_array(2), readonly_array(2), readonly_array(1), offsets, readonly_array(1),
         readonly_array(2), readonly_array(1), readonly_array(2), nb.float64[:, :, ::1],
         nb.float64[:, ::1],
-    ),
+    ) for offsets in (nb.types.Array(nb.int64, 1, "C", readonly=True), readonly_array(1))),
     nogil=True,
 )  # fmt: skip
 def query_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
-              offsets: npt.NDArray[np.int64], u: FloatArray,
+              offsets: npt.NDArray[np.int64] | FloatArray, u: FloatArray,
               tangents: FloatArray, angles: FloatArray, body: FloatArray, frames: FloatArray,
               quaternions: FloatArray) -> None:  # fmt: skip
-    """Rotation-minimizing frames and body quaternions (see the reference for the rule)."""
+    """Rotation-minimizing frames and body quaternions (see the reference for the rule).
+
+    ``offsets`` are int64 (the build's), or exact integers in float64 (a frame buffer's).
+    """
     r = np.empty(3)
     s = np.empty(3)
     normal = np.empty(3)
