@@ -14,7 +14,9 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import hermite
+import hermite._arclength_queries
 import hermite.arclength
+import twins
 from arclength_truth import EPS, Truth, speed_minima
 from hermite import ArcLengthTable, HermiteSpline, catmull_rom, frame_table
 from hermite._quadrature import INVERSE_ORDER
@@ -1169,3 +1171,20 @@ def test_nbytes_counts_every_array_the_table_holds(options):
     buffer = 16 + n * 4 * dim + 2 * (m + 1) + m * order + (m + 1) + (n + 1)
     stats = 3 * n if order else 0  # a certified table's build statistics per segment
     assert table.nbytes == 8 * (buffer + n + stats)
+
+
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("options", [{"samples_per_segment": 8}, {"tolerance": 1e-10}])
+def test_one_distance_equals_the_batch_bit_for_bit(closed, options):
+    """The per-frame scalar call (its fast path, and the path for ints, np.float64 and loops)
+    answers as a batch of one does."""
+    points = np.random.default_rng(4).uniform(0, 10, (7, 3))
+    table = ArcLengthTable(catmull_rom(points, closed=closed), **options)
+    length = table.length
+    for d in (0.0, -0.0, 0.37 * length, length, np.float64(0.5 * length), 2):
+        for nu in (0, 1, 2):
+            batch = table.sample_by_distance(np.array([float(d)]), nu=nu)[0]
+            assert np.array_equal(table.sample_by_distance(d, nu=nu), batch), (d, nu)
+    if not twins.JIT_DISABLED:  # the fast path now calls the compiled entry, not dispatch
+        kernel = hermite._arclength_queries._sample_one[0]
+        assert kernel is not hermite._arclength_kernels.sample_one

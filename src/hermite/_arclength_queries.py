@@ -40,7 +40,8 @@ __all__ = ["OUT_OF_RANGE", "DistanceQueries", "OutOfRange"]
 _MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more than this
 _CHUNK_QUERIES = 65536  # below this a batch of queries is too quick to be worth threads
 # The one-distance kernel, replaced by its compiled entry after its first call.
-_sample_one = [_kernels.sample_one]
+_SAMPLE_ONE = _kernels.sample_one
+_sample_one = [_SAMPLE_ONE]
 _CLOSEST_CHUNK = 512  # closest points per thread at least, as hermite.closest splits them
 
 
@@ -382,6 +383,18 @@ class DistanceQueries:
         >>> tangents[1]
         array([0.6, 0.8])
         """
+        if (
+            type(d) is float and type(nu) is int and 0 <= nu <= 2 and out_of_range is None
+            and 0.0 <= d <= self._length and not self._closed
+        ):  # fmt: skip
+            # a game loop's call, a distance on an open curve: the fewest steps (the path
+            # below gives the same answer)
+            point = np.empty(self._dim)
+            run = _sample_one[0]
+            run(self._buffer, d, nu, point)
+            if run is _SAMPLE_ONE:  # compiled by this call: skip dispatch from now on
+                _sample_one[0] = compiled_entry(run)
+            return point
         if type(nu) is tuple or type(nu) is list:
             return self._sample_orders(d, nu, out_of_range)
         if type(nu) is not int or not 0 <= nu <= 2:
@@ -406,8 +419,6 @@ class DistanceQueries:
                 x = 0.0 if x < 0.0 else length
             point = np.empty(self._dim)
             _sample_one[0](buffer, x, nu, point)
-            if _sample_one[0] is _kernels.sample_one:  # compiled by this call: skip dispatch
-                _sample_one[0] = compiled_entry(_kernels.sample_one)
             return point
         distances = self._distances(d)
         out = np.empty((*distances.shape, self._dim))
