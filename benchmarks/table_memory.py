@@ -29,11 +29,7 @@ KINDS = {
 
 def table_bytes(table: hermite.ArcLengthTable) -> tuple[int, str]:
     """The bytes ``table`` holds, and where the figure comes from."""
-    if hasattr(table, "nbytes"):
-        return int(table.nbytes), "table.nbytes"
-    # until ArcLengthTable has `nbytes` (issue 14): its packed buffer (intervals, inverse
-    # coefficients, the spline's coefficients), without the small per-segment side arrays
-    return int(table._buffer.nbytes), "table._buffer.nbytes"
+    return int(table.nbytes), "table.nbytes"
 
 
 def curve_of(n_segments: int) -> hermite.HermiteSpline:
