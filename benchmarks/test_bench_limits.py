@@ -33,6 +33,7 @@ import numpy as np
 import pytest
 
 import hermite
+import inverse_degree
 import table_memory
 from _baseline import NumbaChordTable, NumpyChordTable
 from conftest import benchmark_curve
@@ -170,6 +171,15 @@ def test_table_memory_script_rows():
     lines = table_memory.rows([49])
     assert len(lines) == 2 + len(table_memory.KINDS) + 2
     assert all(line.startswith("| ") and line.count("|") == 4 for line in lines[2:5])
+
+
+def test_inverse_degree_script_counts_the_tables_bytes():
+    # inverse_degree.py's degree-16 row is hermite's own table: the same intervals and bytes
+    row = inverse_degree.rows(1e-10, [16])[-1].split("|")
+    table = hermite.ArcLengthTable(benchmark_curve())
+    n_segments = table.spline.n_segments
+    assert float(row[2]) == pytest.approx(table.n_intervals / n_segments, abs=0.005)
+    assert int(row[3]) == round(table.nbytes / n_segments)
 
 
 def _noop(d):

@@ -24,28 +24,32 @@ __all__ = [
     "MAX_DEPTH",
     "ROUGH_CHORDS",
     "ZERO_SPEED",
+    "chebyshev_tables",
 ]
 
 EPS = float(np.finfo(np.float64).eps)
 _DEGREE = 16
 
 
-def _chebyshev_tables() -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def chebyshev_tables(
+    degree: int = _DEGREE,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Chebyshev points of [-1, 1] and the linear maps that use values at them.
 
+    Degree 16 in hermite; others for the measurements of ``benchmarks/inverse_degree.py``.
     Returns the points (ascending) and the maps from values there to the cumulative integrals
     at the points, to the Chebyshev coefficients, and to the Chebyshev coefficients of the
     integral from -1.
     """
-    nodes = -np.cos(np.pi * np.arange(_DEGREE + 1) / _DEGREE)
-    from_values = np.linalg.inv(chebyshev.chebvander(nodes, _DEGREE))
-    integral = np.empty((_DEGREE + 2, _DEGREE + 1))
-    for j in range(_DEGREE + 1):
-        unit = np.zeros(_DEGREE + 1)
+    nodes = -np.cos(np.pi * np.arange(degree + 1) / degree)
+    from_values = np.linalg.inv(chebyshev.chebvander(nodes, degree))
+    integral = np.empty((degree + 2, degree + 1))
+    for j in range(degree + 1):
+        unit = np.zeros(degree + 1)
         unit[j] = 1.0
         integral[:, j] = chebyshev.chebint(unit, lbnd=-1.0)
     integral_from_values = integral @ from_values
-    cumulative = chebyshev.chebvander(nodes, _DEGREE + 1) @ integral_from_values
+    cumulative = chebyshev.chebvander(nodes, degree + 1) @ integral_from_values
     return (
         nodes,
         np.ascontiguousarray(cumulative),
@@ -57,7 +61,7 @@ def _chebyshev_tables() -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 # CC_CUMULATIVE[k] integrates the degree-16 interpolant from -1 to node k (its last row is the
 # Clenshaw-Curtis rule); CHEB_FROM_VALUES gives the interpolant's Chebyshev coefficients and
 # INTEGRAL_FROM_VALUES those of its integral from -1.
-CC_NODES, CC_CUMULATIVE, CHEB_FROM_VALUES, INTEGRAL_FROM_VALUES = _chebyshev_tables()
+CC_NODES, CC_CUMULATIVE, CHEB_FROM_VALUES, INTEGRAL_FROM_VALUES = chebyshev_tables()
 GL_NODES, GL_WEIGHTS = legendre.leggauss(10)
 INVERSE_ORDER = _DEGREE + 1  # Chebyshev coefficients of a certified interval's inverse
 ROUGH_CHORDS = 16  # chords per segment for the rough length behind its error budget
