@@ -26,6 +26,7 @@ from hermite import _arclength_kernels as kernels
 from hermite import _arclength_reference as reference
 from hermite import _closest_kernels as closest_kernels
 from hermite import _closest_near_kernels as near_kernels
+from hermite import _interval_kernels as interval_kernels
 from hermite import _table_layout as layout
 from hermite._quadrature import CHEB_FROM_VALUES, EPS, INVERSE_ORDER, ROUGH_CHORDS
 from hermite._spline_reference import locate_segments
@@ -498,6 +499,32 @@ def test_blocks_equal_one_distance_at_a_time(implementation, seed):
         assert implementation.sample(buffer, d, 0, True, points) == -1
         np.testing.assert_array_equal(u, u_one, err_msg=name)
         np.testing.assert_array_equal(points, points_one, err_msg=name)
+
+
+def test_blocks_of_large_tables_equal_one_distance_at_a_time(implementation):
+    """Sections over a mebibyte are loaded ahead in passes of their own: the same answers.
+
+    A table of 16400 segments, its intervals with a linear inverse row (x = y), so that both
+    the coefficients and the inverse are large without a long certified build."""
+    if implementation.param_at is reference.param_at:
+        pytest.skip("the NumPy twin is checked against the kernels to rounding, not bits")
+    angles = np.linspace(0.0, 40.0, 16401)
+    spline = catmull_rom(np.column_stack([np.cos(angles), np.sin(angles)]) * (1 + angles)[:, None])
+    u_nodes, s_nodes = build_kernels.chord_nodes(spline.coefficients, 1)
+    inverse = np.zeros((u_nodes.size - 1, INVERSE_ORDER))
+    inverse[:, 1] = 1.0
+    first = segment_first(u_nodes, spline.n_segments)
+    buffer = layout.pack(spline.coefficients, u_nodes, s_nodes, inverse, first, False, True,
+                         build_kernels.bucket_starts)  # fmt: skip
+    views = layout.unpack(buffer)
+    assert views.coefficients.size > interval_kernels.LARGE < views.inverse.size
+    d = np.random.default_rng(3).uniform(0.0, length_of(buffer), 1500)
+    u_one, points_one = one_at_a_time(buffer, d)
+    u, points = np.empty(d.size), np.empty((d.size, 2))
+    assert implementation.param_at(buffer, d, True, u) == -1
+    assert implementation.sample(buffer, d, 0, True, points) == -1
+    np.testing.assert_array_equal(u, u_one)
+    np.testing.assert_array_equal(points, points_one)
 
 
 def _certified_parts(spline):

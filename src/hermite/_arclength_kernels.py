@@ -20,10 +20,10 @@ import numba as nb
 import numpy as np
 
 from hermite._interval_kernels import BLOCK as BLOCK
+from hermite._interval_kernels import LARGE, block_parameters
 from hermite._interval_kernels import Sections as Sections
 from hermite._interval_kernels import _unpack as _unpack
 from hermite._interval_kernels import _wrap as _wrap
-from hermite._interval_kernels import block_parameters
 from hermite._interval_kernels import locate_interval as locate_interval
 from hermite._jit import kernel, readonly_array
 from hermite._kernel_tools import speed
@@ -217,6 +217,9 @@ def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatAr
                 _evaluate_by_distance(coefficients, u[p], nu, closed, out, first + p,
                                       first_scratch, second_scratch)  # fmt: skip
             continue
+        for p in range(count if coefficients.size > LARGE else 0):  # as in block_parameters
+            segment = locate_segment(u[p], n_segments, closed)[0]
+            sigmas[p] = coefficients[segment, 0, 0] + coefficients[segment, 3, dim - 1]
         for p in range(count):
             segment, t = locate_segment(u[p], n_segments, closed)
             for j in range(dim):
