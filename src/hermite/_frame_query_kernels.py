@@ -236,15 +236,17 @@ def _piece_angle(bounds: FloatArray, series: FloatArray, offsets: FloatArray,
 @kernel(nogil=True)
 def _block_rmf(bounds: FloatArray, helpers: FloatArray, series: FloatArray,
                offsets: FloatArray, ranges: FloatArray, u: FloatArray, tangents: FloatArray,
-               angles: FloatArray, body: FloatArray, count: int, out: FloatArray,
-               first: int) -> None:  # fmt: skip
-    """Rotation-minimizing rows of a block: the pieces' angles, then the frames."""
-    pieces = np.empty(count, dtype=np.int64)
-    phi = np.empty(count)
+               angles: FloatArray, body: FloatArray, count: int, out: FloatArray, first: int,
+               pieces: npt.NDArray[np.int64], phi: FloatArray,
+               scratch: FloatArray) -> None:  # fmt: skip
+    """Rotation-minimizing rows of a block: the pieces' angles, then the frames.
+
+    ``pieces`` and ``phi`` (the block's size) and ``scratch`` (3, 3, 3) are the caller's.
+    """
     for k in range(count):
         pieces[k], phi[k] = _piece_angle(bounds, series, offsets, ranges, u[k])
-    r, s, normal = np.empty(3), np.empty(3), np.empty(3)
-    world, rows = np.empty((3, 3)), np.empty((3, 3))
+    r, s, normal = scratch[0, 0], scratch[0, 1], scratch[0, 2]
+    world, rows = scratch[1], scratch[2]
     for k in range(count):
         t = tangents[k]
         rmf_normal(helpers[pieces[k]], t, phi[k], r, s, normal)
@@ -300,6 +302,7 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
     tangents, points = np.empty((BLOCK, 3)), np.empty((BLOCK, 3))
     curvatures = np.empty((BLOCK, 3)) if mode == 1 else tangents
     frames_block, quaternions = np.empty((BLOCK, 3, 3)), np.empty((BLOCK, 4))
+    phi, scratch = np.empty(BLOCK), np.empty((3, 3, 3))
     first_scratch, second_scratch = np.empty(3), np.empty(3)
     for first in range(0, d.shape[0], BLOCK):
         count = min(BLOCK, d.shape[0] - first)
@@ -313,7 +316,7 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
                       second_scratch)  # fmt: skip
         if mode == ROTATION_MINIMIZING and out.shape[1] != _WIDE:  # quaternions alone
             _block_rmf(bounds, helpers, series, offsets, ranges, u, tangents, angles, body, count,
-                       out, first)  # fmt: skip
+                       out, first, intervals, phi, scratch)  # fmt: skip
             continue
         if mode == ROTATION_MINIMIZING:  # with the frames: the frame step's kernel
             query_rmf(bounds, helpers, series, offsets, u[:count], tangents[:count],
