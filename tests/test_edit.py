@@ -190,6 +190,8 @@ def assert_queries_equal_rebuild(path, options, table_options):
     assert path.sample_by_distance(grid).shape == (2, 4, 5, spline.dim)
     assert path.param_at(grid).shape == (2, 4, 5)
     assert path.sample_by_distance(float(d[7])).shape == (spline.dim,)
+    assert path.distance_at(-1e-300).shape == ()  # a scalar in, a 0-d array out
+    assert float(path.distance_at(-1e-300)) == 0.0  # clamped, or wrapped to the loop's start
 
 
 def chunked(points, size, **options):

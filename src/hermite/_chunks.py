@@ -12,8 +12,9 @@ An edit (:meth:`Chunks.replaced`) measures only the new segments, rebuilds the o
 chunks they fall in (their other segments' intervals are copied, not measured again) and
 shares every other chunk with the curve before, by reference. Its cost is that of the touched
 chunks, O(chunk), plus O(n / chunk) for the new tuple of references and the two cumulative
-arrays (a few microseconds at 400 chunks); the cumulative sums before the edited chunk are
-the same sums of the same numbers, so distances before an edit do not change, bit for bit.
+arrays (about 15 us at 400 chunks, 0.4 ms at 40,000); the cumulative sums before the edited
+chunk are the same sums of the same numbers, so distances before an edit do not change, bit
+for bit.
 
 Queries group their distances (or parameters) by chunk with NumPy and run the table kernels
 of :mod:`hermite._arclength_kernels` on each chunk's buffer; nothing here is jitted, so there is

@@ -324,7 +324,7 @@ class EditablePath:
         params = as_float_array(u, "u")
         n = self._chunks.n_segments
         if self._options.closed:
-            params = params % n
+            np.remainder(params, n, out=params)  # our own copy, 0-d arrays kept
             params[params >= n] = 0.0  # a tiny negative u wraps to n: the loop's start
         else:
             mode: SplineOutOfRange = "clamp" if _clamps(out_of_range) else "error"
