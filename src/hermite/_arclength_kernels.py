@@ -229,11 +229,13 @@ def sample(buffer: FloatArray, d: FloatArray, nu: int, clamp: bool, out: FloatAr
     return -1
 
 
-@kernel(nogil=True, inline="always")
-def _buffer_param(buffer: FloatArray, d: float) -> float:
-    """:func:`_param_linear` or :func:`_param_chebyshev` at one distance, bit for bit.
+@kernel(nb.void(readonly_array(1), nb.float64, nb.int64, nb.float64[::1]))
+def sample_one(buffer: FloatArray, d: float, nu: int, out: FloatArray) -> None:
+    """One already validated distance in [0, length]: the scalar fast path of :func:`sample`.
 
-    Indexed into the buffer by offset: views of its sections cost reference-count calls.
+    The operations of :func:`_param_linear` or :func:`_param_chebyshev`, then of the position,
+    on the buffer indexed by offset and written out here: views of its sections, and arrays
+    taken by an inlined helper that loops, cost reference-count calls, most of this query.
     """
     m, order = int(buffer[N_INTERVALS]), int(buffer[ORDER])
     u_nodes, s_nodes = int(buffer[OFFSETS + 1]), int(buffer[OFFSETS + 2])
@@ -256,24 +258,19 @@ def _buffer_param(buffer: FloatArray, d: float) -> float:
     span = buffer[s_nodes + low + 1] - buffer[s_nodes + low]
     sigma = (d - buffer[s_nodes + low]) / span if span > 0.0 else 0.0
     if order == 0:
-        return start + (buffer[u_nodes + low + 1] - start) * sigma
-    row = inverse + low * order  # Clenshaw as in _param_chebyshev
-    y = 2.0 * sigma - 1.0
-    upper = 0.0
-    lower = 0.0
-    for k in range(INVERSE_ORDER - 1, 0, -1):
-        temp = 2.0 * y * upper - lower + buffer[row + k]
-        lower = upper
-        upper = temp
-    x = y * upper - lower + buffer[row]
-    x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
-    return start + 0.5 * (buffer[u_nodes + low + 1] - start) * (x + 1.0)
-
-
-@kernel(nb.void(readonly_array(1), nb.float64, nb.int64, nb.float64[::1]), nogil=True)
-def sample_one(buffer: FloatArray, d: float, nu: int, out: FloatArray) -> None:
-    """One already validated distance in [0, length]: the scalar fast path of :func:`sample`."""
-    u = _buffer_param(buffer, d)
+        u = start + (buffer[u_nodes + low + 1] - start) * sigma
+    else:
+        series = inverse + low * order  # Clenshaw as in _param_chebyshev
+        y = 2.0 * sigma - 1.0
+        upper = 0.0
+        lower = 0.0
+        for k in range(INVERSE_ORDER - 1, 0, -1):
+            temp = 2.0 * y * upper - lower + buffer[series + k]
+            lower = upper
+            upper = temp
+        x = y * upper - lower + buffer[series]
+        x = -1.0 if (x < -1.0 or sigma <= 0.0) else (1.0 if (x > 1.0 or sigma >= 1.0) else x)
+        u = start + 0.5 * (buffer[u_nodes + low + 1] - start) * (x + 1.0)
     if nu == 0:  # the position: locate_segment and Horner, on the buffer's coefficients
         n_segments, dim = int(buffer[N_SEGMENTS]), int(buffer[DIM])
         if buffer[CLOSED] != 0.0:
