@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hermite import ArcLengthTable, _chunks, catmull_rom
+from hermite import ArcLengthTable, _arclength_build, _chunks, catmull_rom
 from hermite._table_layout import unpack
 from hermite.edit import EditablePath
 
@@ -284,3 +284,20 @@ def test_edits_at_a_loops_seam_stay_local(repeat):
     # segments 38 and 39 (ending at and leaving knot 39, whose next distinct neighbour moved),
     # then 0 and 1
     assert path.move(0, [1.2, 0.0, 0.0]).changed_segments == range(-2, 2)
+
+
+def test_the_lazy_table_joins_the_chunks_intervals_without_measuring(monkeypatch):
+    points = np.random.default_rng(8).uniform(0, 10, (40, 3))
+    path = EditablePath(points, alpha=0.0).move(20, [5.0, 5.0, 5.0])
+    rebuilt = ArcLengthTable(catmull_rom(path.points, alpha=0.0))
+
+    def measured(*args):
+        raise AssertionError("the table measured segments again")
+
+    monkeypatch.setattr(_arclength_build, "build_segments", measured)
+    table = path.table
+    ours, theirs = unpack(table._buffer), unpack(rebuilt._buffer)
+    np.testing.assert_array_equal(ours.u_nodes, theirs.u_nodes)
+    np.testing.assert_array_equal(ours.inverse, theirs.inverse)
+    np.testing.assert_allclose(ours.s_nodes, theirs.s_nodes, rtol=1e-15, atol=0)
+    assert table.max_error == pytest.approx(rebuilt.max_error, rel=1e-12)

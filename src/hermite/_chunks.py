@@ -37,6 +37,8 @@ from hermite import _table_layout as layout
 from hermite import _threads
 from hermite._bezier import power_coefficients
 from hermite._validation import FloatArray, read_only
+from hermite.arclength import ArcLengthTable
+from hermite.spline import HermiteSpline
 from hermite.tangents import catmull_rom_segment_tangents
 
 __all__ = ["CHUNK_SEGMENTS", "Chunk", "Chunks", "Getter", "Piece", "tangent_span", "tangent_window"]
@@ -337,6 +339,16 @@ class Chunks:
             return None
         stats: FloatArray = np.concatenate([chunk.stats for chunk in self.chunks])
         return stats
+
+    def table(self, spline: HermiteSpline) -> ArcLengthTable:
+        """The table of ``spline`` (this curve's) from the chunks' intervals: O(n) copies.
+
+        Nothing is measured again: equal to a build up to rounding in the distances.
+        """
+        whole = join([chunk.piece(0, chunk.n_segments) for chunk in self.chunks])
+        intervals = (whole.u_nodes, whole.s_nodes, whole.inverse)
+        return ArcLengthTable._from_intervals(spline, intervals, whole.stats, self.samples,
+                                              self.tolerance)  # fmt: skip
 
     def replaced(
         self,

@@ -189,6 +189,24 @@ class ArcLengthTable(DistanceQueries):
         starts = views.s_nodes[views.segment_first.astype(np.intp)]
         self._segment_lengths = read_only(np.diff(starts))
 
+    @classmethod
+    def _from_intervals(
+        cls, spline: HermiteSpline, intervals: tuple[FloatArray, FloatArray, FloatArray],
+        stats: FloatArray | None, samples_per_segment: int | None, tolerance: float | None,
+    ) -> ArcLengthTable:  # fmt: skip
+        """The table of ``spline`` from its intervals measured already, none measured again.
+
+        ``intervals`` are the nodes (from u = 0 and s = 0) and inverse rows of all its
+        segments, as the build makes them (an :class:`~hermite.EditablePath`'s chunks, joined);
+        the table's other options are the defaults.
+        """
+        table = object.__new__(cls)
+        table._spline, table._memo, table._clamp = spline, DerivedCache(), True
+        table._samples, table._tolerance = samples_per_segment, tolerance
+        u_nodes, s_nodes, inverse = intervals
+        table._store(spline, [u_nodes], [s_nodes], [inverse], stats)
+        return table
+
     def with_segments(self, spline: HermiteSpline, first: int, stop: int) -> ArcLengthTable:
         """The table of ``spline``, which differs from this table's in segments ``[first, stop)``.
 

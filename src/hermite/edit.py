@@ -183,12 +183,13 @@ class EditablePath:
 
     @property
     def table(self) -> ArcLengthTable:
-        """The spline's arc-length table (built on first access: a full build, then kept).
+        """The spline's arc-length table (joined from the chunks' intervals on first access).
 
         The path's own queries answer the same questions without it.
         """
         if self._table is None:
-            self._table = self._measured(self.spline)
+            chunks, spline = self._chunks, self.spline
+            self._table = self._measured(spline) if chunks is None else chunks.table(spline)
         return self._table
 
     @property
