@@ -35,7 +35,6 @@ from hermite._arclength_kernels import (
     _param_linear,
     _unpack,
     _wrap,
-    locate_interval,
 )
 from hermite._frame_math import (
     FRAME_CLOSED,
@@ -57,6 +56,7 @@ from hermite._frame_math import (
     STEP_WIDTH,
 )
 from hermite._frames_kernels import node_normal, query_frames, rotate_in_place, store_frame
+from hermite._interval_kernels import block_parameters
 from hermite._jit import kernel, readonly_array
 from hermite._quadrature import INVERSE_ORDER
 from hermite._rmf_kernels import query_rmf, rmf_angle, rmf_normal
@@ -169,42 +169,6 @@ def _block_places(d: FloatArray, first: int, count: int, length: float, closed: 
 
 
 @kernel(nogil=True)
-def _block_params(u_nodes: FloatArray, s_nodes: FloatArray, inverse: FloatArray,
-                  buckets: FloatArray, scale: float, at: FloatArray, count: int,
-                  intervals: npt.NDArray[np.int64], u: FloatArray) -> None:  # fmt: skip
-    """Parameters at the distances ``at`` of a block, as the table's queries find them.
-
-    The operations of :func:`hermite._arclength_kernels.param_at` (``_param_linear``,
-    ``_param_chebyshev``), a pass at a time: intervals, then each one's inverse.
-    """
-    for k in range(count):
-        j = locate_interval(buckets, scale, s_nodes, at[k])
-        intervals[k] = j
-        span = s_nodes[j + 1] - s_nodes[j]
-        u[k] = (at[k] - s_nodes[j]) / span if span > 0.0 else 0.0  # sigma, for now
-    if inverse.shape[1] == 0:  # a chord table: linear
-        for k in range(count):
-            j = intervals[k]
-            start = u_nodes[j]
-            u[k] = start + (u_nodes[j + 1] - start) * u[k]
-        return
-    for k in range(count):
-        j = intervals[k]
-        sigma = u[k]
-        y = 2.0 * sigma - 1.0
-        upper = 0.0
-        lower = 0.0
-        for i in range(INVERSE_ORDER - 1, 0, -1):
-            temp = 2.0 * y * upper - lower + inverse[j, i]
-            lower = upper
-            upper = temp
-        v = y * upper - lower + inverse[j, 0]
-        v = -1.0 if (v < -1.0 or sigma <= 0.0) else (1.0 if (v > 1.0 or sigma >= 1.0) else v)
-        start = u_nodes[j]
-        u[k] = start + 0.5 * (u_nodes[j + 1] - start) * (v + 1.0)
-
-
-@kernel(nogil=True)
 def _block_angles(holonomy: float, length: float, closed: bool, kind: int, low: float,
                   high: float, breakpoints: FloatArray, coefficients: FloatArray, x: FloatArray,
                   count: int, angles: FloatArray) -> None:  # fmt: skip
@@ -298,7 +262,8 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
     low, high = frame[FRAME_ROLL_LOW], frame[FRAME_ROLL_HIGH]
     mode, threshold = int(frame[FRAME_MODE]), frame[FRAME_THRESHOLD]
     x, at, u, angles = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
-    intervals = np.empty(BLOCK, dtype=np.int64)
+    intervals, sigmas = np.empty(BLOCK, dtype=np.int64), np.empty(BLOCK)
+    rows_scratch = np.empty((INVERSE_ORDER, BLOCK))
     tangents, points = np.empty((BLOCK, 3)), np.empty((BLOCK, 3))
     curvatures = np.empty((BLOCK, 3)) if mode == 1 else tangents
     frames_block, quaternions = np.empty((BLOCK, 3, 3)), np.empty((BLOCK, 4))
@@ -309,7 +274,8 @@ def orient(table: FloatArray, frame: FloatArray, d: FloatArray, clamp: bool,
         bad = _block_places(d, first, count, length, closed, clamp, x, at)
         if bad >= 0:
             return bad
-        _block_params(u_nodes, s_nodes, inverse, buckets, scale, at, count, intervals, u)
+        block_parameters(u_nodes, s_nodes, inverse, buckets, scale, length, closed, True,
+                         at[:count], intervals, sigmas, rows_scratch, u)  # fmt: skip
         _block_angles(holonomy, length, closed, kind, low, high, breakpoints, coefficients, x,
                       count, angles)  # fmt: skip
         _block_values(coefficients_3d, u, count, 1, closed, tangents, first_scratch,
