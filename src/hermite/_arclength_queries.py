@@ -71,6 +71,7 @@ class DistanceQueries:
     _closed: bool
     _dim: int
     _length: float
+    _open_length: float  # the length of an open curve, -1 on a loop
 
     def _clamp_for(self, out_of_range: OutOfRange | None) -> bool:
         if out_of_range is None:
@@ -384,8 +385,8 @@ class DistanceQueries:
         array([0.6, 0.8])
         """
         if (
-            type(d) is float and type(nu) is int and 0 <= nu <= 2 and out_of_range is None
-            and 0.0 <= d <= self._length and not self._closed
+            type(d) is float and 0.0 <= d <= self._open_length and type(nu) is int
+            and 0 <= nu <= 2 and out_of_range is None
         ):  # fmt: skip
             # a game loop's call, a distance on an open curve: the fewest steps (the path
             # below gives the same answer)

@@ -112,6 +112,7 @@ class ArcLengthTable(DistanceQueries):
         "_length",
         "_max_error",
         "_memo",
+        "_open_length",
         "_samples",
         "_segment_lengths",
         "_segment_stats",
@@ -185,6 +186,7 @@ class ArcLengthTable(DistanceQueries):
         # plain Python copies of header values, for the scalar fast path
         self._length = float(buffer[layout.LENGTH])
         self._closed = spline.closed
+        self._open_length = -1.0 if spline.closed else self._length  # no d >= 0 is within -1
         self._dim = spline.dim
         starts = views.s_nodes[views.segment_first.astype(np.intp)]
         self._segment_lengths = read_only(np.diff(starts))
