@@ -6,10 +6,8 @@ Within interval ``j``, ``sigma = (s - s_j) / (s_{j+1} - s_j)`` in [0, 1] maps to
 linearly (chord tables, ``inverse`` of width 0) or through the interval's Chebyshev series
 (certified tables).
 
-Reference counts rule a short query: each call between jitted functions that passes arrays,
-and each array taken by an inlined helper (``inline="always"``) that loops, costs two calls per
-array (numba cannot prune them across loops): 24 ns a distance for locate_interval against 7 ns
-written out. So the query loops write such bodies out and inline only helpers without loops.
+Reference counts rule a short query (see :mod:`hermite._interval_kernels`), so the loops
+here write bodies out rather than call helpers that loop.
 """
 
 from __future__ import annotations
@@ -21,7 +19,6 @@ import numpy as np
 
 from hermite._interval_kernels import BLOCK as BLOCK
 from hermite._interval_kernels import LARGE, block_parameters
-from hermite._interval_kernels import Sections as Sections
 from hermite._interval_kernels import _unpack as _unpack
 from hermite._interval_kernels import _wrap as _wrap
 from hermite._interval_kernels import locate_interval as locate_interval

@@ -39,7 +39,7 @@ from hermite._bezier import power_coefficients
 from hermite._validation import FloatArray, read_only
 from hermite.arclength import ArcLengthTable
 from hermite.spline import HermiteSpline
-from hermite.tangents import catmull_rom_segment_tangents
+from hermite.tangents import catmull_rom_segment_tangents, distinct_reach
 
 __all__ = ["CHUNK_SEGMENTS", "Chunk", "Chunks", "Getter", "Piece", "tangent_span", "tangent_window"]
 
@@ -81,17 +81,8 @@ def tangent_window(get: Getter, n: int, closed: bool, first: int, stop: int) -> 
     neighbours past each end, plus a knot) with one more knot each side, so that its own window
     lies strictly inside this one and the window's ends never reach the segments.
     """
-    low, high = first, stop
-    for step in (-1, 1):
-        index, distinct = (low if step < 0 else high), 0
-        while distinct < 2 and (closed or 0 <= index + step < n) and abs(index - first) <= n:
-            if np.any(get((index + step) % n) != get(index % n)):
-                distinct += 1
-            index += step
-        if step < 0:
-            low = index - 2
-        else:
-            high = index + 2
+    low, high = distinct_reach(get, n, closed, first, stop)
+    low, high = low - 2, high + 2
     return (low, high) if closed else (max(low, 0), min(high, n - 1))
 
 

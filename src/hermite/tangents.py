@@ -33,6 +33,8 @@ included.) All points equal give a constant curve.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import numpy.typing as npt
 
@@ -370,6 +372,23 @@ def _catmull_rom_tangents(
     return tangents
 
 
+def distinct_reach(get: Callable[[int], FloatArray], n: int, closed: bool, first: int,
+                   stop: int) -> tuple[int, int]:  # fmt: skip
+    """Knots two distinct neighbours before knot ``first`` and after knot ``stop``.
+
+    ``get(i)`` is knot ``i`` of ``n``; modulo ``n`` on a loop, stopping at an open curve's ends.
+    """
+    reach = []
+    for step, index in ((-1, first), (1, stop)):
+        distinct = 0
+        while distinct < 2 and (closed or 0 <= index + step < n) and abs(index - first) <= n:
+            if np.any(get((index + step) % n) != get(index % n)):
+                distinct += 1
+            index += step
+        reach.append(index)
+    return reach[0], reach[1]
+
+
 def catmull_rom_segment_tangents(
     knots: FloatArray,
     alpha: float,
@@ -390,17 +409,8 @@ def catmull_rom_segment_tangents(
     """
     n = knots.shape[0]
     condition, given = _validate_end(end, end_tangents, closed, knots.shape[1])
-    low, high = first, stop  # knots first .. stop are the segments' ends
-    for step in (-1, 1):  # reach two distinct neighbours past the ends, plus one knot
-        index, distinct = (low if step < 0 else high), 0
-        while distinct < 2 and (closed or 0 <= index + step < n) and abs(index - first) <= n:
-            if np.any(knots[(index + step) % n] != knots[index % n]):
-                distinct += 1
-            index += step
-        if step < 0:
-            low = index - 1
-        else:
-            high = index + 1
+    low, high = distinct_reach(knots.__getitem__, n, closed, first, stop)
+    low, high = low - 1, high + 1  # plus one knot
     if high - low + 1 >= n:  # the window is the whole curve
         window, offset, open_window = knots, 0, not closed
     elif closed:
