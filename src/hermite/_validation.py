@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
 
 _FEW_NUMBERS = 16  # arrays this small are checked for finiteness in Python: faster than NumPy
 
@@ -29,6 +30,7 @@ __all__ = [
     "OUT_OF_RANGE",
     "SPLINE_OUT_OF_RANGE",
     "FloatArray",
+    "IntArray",
     "OutOfRange",
     "SplineOutOfRange",
     "as_float_array",
