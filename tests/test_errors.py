@@ -143,6 +143,15 @@ def keyed():
     return HermiteSpline(THREE, [[2.0], [2.0], [1.0]], knots=[0.0, 0.5, 2.0])
 
 
+def batch_tangents(paths, alpha, end="extrapolate", end_tangents=None):
+    """``_batch_tangents.batch_coefficients`` on open 1-D ``paths`` (hermite.batch calls it)."""
+    from hermite._batch_tangents import batch_coefficients
+
+    offsets = np.cumsum([0] + [len(path) for path in paths])
+    points = np.array([point for path in paths for point in path], dtype=np.float64)
+    return batch_coefficients(points, offsets, alpha, 0.0, False, end, end_tangents)
+
+
 # Messages print values as Python numbers (``5.0``, never ``np.float64(5.0)``); some patterns
 # stop before a value that depends on the test curve's length.
 CASES = [
@@ -1774,6 +1783,37 @@ CASES = [
         r"`path` '.*t.json': 'tangents': `tangents` must have shape \(2, 1\) \(one per point\) "
         r"or \(1, 2, 1\) \(two per segment\) for 2 points of dimension 1, got shape \(1, 1\)",
         id="accuracy-json-tangents",
+    ),
+    # -- _batch_tangents.py: Catmull-Rom tangents of a batch of paths --------------------------
+    pytest.param(
+        lambda: batch_tangents([THREE, [[0.0], [5e-324], [1.0]]], 1.0),
+        ValueError,
+        esc("`points` of path 1 are too close together for alpha=1.0: a chord of 5e-324 beside ")
+        + esc("one of 1.0 gives knot spacings whose ratio overflows float64; merge the ")
+        + esc("near-duplicate points or use a smaller alpha"),
+        id="batch_tangents-subnormal-knot-spacing",
+    ),
+    pytest.param(
+        lambda: batch_tangents([THREE, THREE, [[0.0], [1e308], [-1e308]]], 0.0),
+        ValueError,
+        esc("`points` and `tension` of path 2 give tangents that overflow float64: scale the ")
+        + esc("points down, or bring the shape parameters nearer 0"),
+        id="batch_tangents-tangents-overflow",
+    ),
+    pytest.param(
+        lambda: batch_tangents([THREE, [[1e308], [1.5e308]]], 0.0),
+        ValueError,
+        esc("`points` and the tangents of path 1 are too large: the cubic coefficients overflow ")
+        + esc("float64 (largest magnitude 1.5e+308); scale the curve down"),
+        id="batch_tangents-coefficients-overflow",
+    ),
+    pytest.param(
+        lambda: batch_tangents([THREE], 0.5, end="clamped"),
+        ValueError,
+        esc("`end` must be 'extrapolate', 'natural' or 'clamped' on open paths, and ")
+        + esc("`end_tangents` given exactly with 'clamped', got end='clamped' and ")
+        + esc("end_tangents=None"),
+        id="batch_tangents-end-condition",
     ),
 ]
 
