@@ -37,6 +37,7 @@ from hermite import (
     kochanek_bartels,
     sample_by_distance,
 )
+from hermite import distributed as sharded
 from hermite import quaternion as quat
 from hermite.accuracy import error_table, fewest_samples, load_curve
 from hermite.basis import derivative_coefficients  # public in hermite.basis, not re-exported
@@ -1814,6 +1815,22 @@ CASES = [
         + esc("`end_tangents` given exactly with 'clamped', got end='clamped' and ")
         + esc("end_tangents=None"),
         id="batch_tangents-end-condition",
+    ),
+    # -- distributed.py: a batch's tables in shards on Dask workers ----------------------------
+    pytest.param(
+        lambda: sharded.ShardedTable(sharded.SerialClient(), [TWO, TWO]),
+        TypeError,
+        esc("`batch` must be a SplineBatch, got list"),
+        id="distributed-not-a-batch",
+    ),
+    pytest.param(
+        lambda: sharded.ShardedTable(
+            mock.Mock(spec=sharded.SerialClient, **{"nthreads.return_value": {}}),
+            hermite.SplineBatch([TWO, TWO]),
+        ),
+        ValueError,
+        esc("`client` has no workers: start some, or pass `parts`"),
+        id="distributed-no-workers",
     ),
 ]
 
