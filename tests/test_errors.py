@@ -55,6 +55,12 @@ RING = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]
 
 # Valid objects the rows call methods on, built once (they are immutable).
 @functools.cache
+def batch_table() -> hermite.BatchTable:
+    """Two 1-D paths, of lengths 1 and 2 (chord tables: exactly)."""
+    return hermite.BatchTable(hermite.SplineBatch([TWO, [[0.0], [2.0]]]), samples_per_segment=1)
+
+
+@functools.cache
 def line2d() -> HermiteSpline:
     return catmull_rom([[0.0, 0.0], [1.0, 0.0]])
 
@@ -1832,10 +1838,234 @@ CASES = [
         esc("`client` has no workers: start some, or pass `parts`"),
         id="distributed-no-workers",
     ),
+    # -- _spline_batch.py and batch.py: batches of paths and their tables --------------------
+    pytest.param(
+        lambda: hermite.batch.RaggedPoints.concatenate([]),
+        ValueError,
+        esc("`parts` must hold at least one RaggedPoints, got none"),
+        id="spline_batch-ragged-no-parts",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([[0.0], [1.0]], [0.0, 2.0]),
+        TypeError,
+        esc("`offsets` must be a 1-D array of integers, got dtype float64 and shape (2,)"),
+        id="spline_batch-offsets-not-integers",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([[0.0], [1.0], [2.0]], [0, 2]),
+        ValueError,
+        esc("`offsets` must start at 0 and end at the number of points (3), with at least one ")
+        + esc("path, got [0, 2]"),
+        id="spline_batch-offsets-ends",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([[0.0]] * 6, [0, 4, 2, 6]),
+        ValueError,
+        esc("`offsets` are out of order at path 1: offsets[1:3] = [4, 2]; every path needs at ")
+        + esc("least 2 points"),
+        id="spline_batch-offsets-out-of-order",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([[0.0]] * 5, [0, 2, 3, 5]),
+        ValueError,
+        esc("`offsets` leave fewer than 2 points at path 1: offsets[1:3] = [2, 3]"),
+        id="spline_batch-offsets-one-point",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([TWO, [[0.0, 1.0], [2.0]]]),
+        ValueError,
+        esc("`points` must be a rectangular numeric array"),
+        id="spline_batch-ragged-path",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([TWO, [["a"], ["b"]]]),
+        TypeError,
+        esc("`points` must hold real numbers, got dtype <U1"),
+        id="spline_batch-strings",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch(np.zeros((4, 2))),
+        TypeError,
+        esc("`points` must be a list of (n_i, dim) arrays, or one (N, dim) array with ")
+        + esc("`offsets`; got ndarray without offsets"),
+        id="spline_batch-array-without-offsets",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([]),
+        ValueError,
+        esc("`points` must hold at least one path, got an empty list"),
+        id="spline_batch-no-paths",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([TWO, [[0.0, 0.0], [1.0, 1.0]]]),
+        ValueError,
+        esc("`points` path 1 must have shape (n, 1) with n >= 2 (the first path's dimension), ")
+        + esc("got shape (2, 2)"),
+        id="spline_batch-path-shape",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch(np.zeros(4), [0, 2, 4]),
+        ValueError,
+        esc("`points` must have shape (N, dim) with offsets, got (4,)"),
+        id="spline_batch-flat-shape",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([TWO, [[0.0], [np.nan], [1.0]]]),
+        ValueError,
+        esc("`points` must be finite: path 1 has [nan] at its point 1"),
+        id="spline_batch-nan",
+    ),
+    pytest.param(
+        lambda: batch_table().sample_by_distance([0.5], [1.0]),
+        TypeError,
+        esc("`path_index` must hold integers, got dtype float64"),
+        id="spline_batch-path-index-type",
+    ),
+    pytest.param(
+        lambda: batch_table().sample_by_distance([0, 2], 1.0),
+        ValueError,
+        esc("`path_index` must lie in [0, 2) for this batch, got 2"),
+        id="spline_batch-path-index-range",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([TWO], closed=True, end="natural"),
+        ValueError,
+        esc("`end` and `end_tangents` do not apply to closed splines, got end='natural'"),
+        id="spline_batch-closed-end",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([TWO], end="clamped"),
+        ValueError,
+        esc("`end_tangents` is required with end='clamped': (n_paths, 2, dim)"),
+        id="spline_batch-clamped-without-tangents",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([TWO, TWO], end="clamped", end_tangents=[[[1.0], [1.0]]]),
+        ValueError,
+        esc("`end_tangents` must be finite with shape (2, 2, 1) (each path's start and end ")
+        + esc("tangent), got shape (1, 2, 1)"),
+        id="spline_batch-end-tangents-shape",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([TWO], end_tangents=[[[1.0], [1.0]]]),
+        ValueError,
+        esc("`end_tangents` needs end='clamped', got end='extrapolate'"),
+        id="spline_batch-end-tangents-without-clamped",
+    ),
+    pytest.param(
+        lambda: batch_table().batch.spline(1.0),
+        TypeError,
+        esc("`index` must be an integer, got 1.0"),
+        id="spline_batch-index-type",
+    ),
+    pytest.param(
+        lambda: batch_table().batch([0], [2.0]),
+        ValueError,
+        esc("`u` must lie in [0, 1] on open path 0 with out_of_range='error' (pass ")
+        + esc("out_of_range='clamp' or 'extrapolate' to accept it), got 2.0 at index (0,)"),
+        id="spline_batch-u-outside",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch([[[0.0], [1.0], [0.0]]])(
+            [0], [1e300], out_of_range="extrapolate"
+        ),
+        ValueError,
+        esc("`u` is too far outside the domain: the extrapolated cubic overflows float64"),
+        id="spline_batch-extrapolation-overflows",
+    ),
+    pytest.param(
+        lambda: batch_table().batch.split(0),
+        ValueError,
+        esc("`parts` must be a positive integer, got 0"),
+        id="spline_batch-split-parts",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch.concatenate([]),
+        TypeError,
+        esc("`batches` must be a non-empty sequence of SplineBatch"),
+        id="spline_batch-concatenate-nothing",
+    ),
+    pytest.param(
+        lambda: hermite.SplineBatch.concatenate(
+            [hermite.SplineBatch([TWO]), hermite.SplineBatch([TWO], alpha=1.0)]
+        ),
+        ValueError,
+        esc("`batches` must share alpha, tension, closed and end"),
+        id="spline_batch-concatenate-options",
+    ),
+    pytest.param(
+        lambda: hermite.BatchTable(hermite.SplineBatch([TWO, [[0.0], [1e-160]]])),
+        ValueError,
+        esc("`batch` path 1 is out of range for float64 arc lengths: its derivative ")
+        + esc("coefficients reach 1e-160, outside [1e-150, 1e150]; rescale it"),
+        id="batch-rates",
+    ),
+    pytest.param(
+        lambda: hermite.BatchTable([TWO]),
+        TypeError,
+        esc("`batch` must be a SplineBatch, got list"),
+        id="batch-not-a-batch",
+    ),
+    pytest.param(
+        lambda: hermite.BatchTable(
+            hermite.SplineBatch([TWO]), samples_per_segment=2, tolerance=1e-9
+        ),
+        ValueError,
+        esc("give `samples_per_segment` (chord tables) or `tolerance` (certified tables), not ")
+        + esc("both: got 2 and 1e-09"),
+        id="batch-both-kinds",
+    ),
+    pytest.param(
+        lambda: hermite.BatchTable(hermite.SplineBatch([TWO]), samples_per_segment=2).max_errors,
+        ValueError,
+        esc("`max_errors` needs certified tables: chord tables have no built-in error bound"),
+        id="batch-chord-max-errors",
+    ),
+    pytest.param(
+        lambda: batch_table().sample_by_distance([0, 1], [0.5, 2.5], out_of_range="error"),
+        ValueError,
+        esc("`d` must lie in [0, 2.0] on open path 1 with out_of_range='error', got 2.5 at ")
+        + esc("index (1,)"),
+        id="batch-distance-outside",
+    ),
+    pytest.param(
+        lambda: batch_table().evenly_spaced(),
+        ValueError,
+        esc("give exactly one of `n` and `spacing`, got n=None, spacing=None"),
+        id="batch-even-neither",
+    ),
+    pytest.param(
+        lambda: batch_table().evenly_spaced(n=2.0),
+        TypeError,
+        esc("`n` must be an integer, got 2.0"),
+        id="batch-even-n-type",
+    ),
+    pytest.param(
+        lambda: batch_table().evenly_spaced(n=0),
+        ValueError,
+        esc("`n` must be in [1, 50000000], got 0"),
+        id="batch-even-n-range",
+    ),
+    pytest.param(
+        lambda: batch_table().evenly_spaced(spacing=-1.0),
+        ValueError,
+        esc("`spacing` must be positive, got -1.0"),
+        id="batch-even-spacing-sign",
+    ),
+    pytest.param(
+        lambda: batch_table().evenly_spaced(spacing=1e-9),
+        ValueError,
+        esc("`spacing` 1e-09 gives more than 100000000 points; use a larger one"),
+        id="batch-even-spacing-small",
+    ),
 ]
 
 # Raise sites no public call can reach, keyed by "file: start of the message", with the reason.
 UNREACHABLE = {
+    "batch.py: `batch` path {} is too large for float64 arc lengths": (
+        "as for arclength.py's check: the rate check before it keeps derivative coefficients "
+        "within 1e150, so no squared speed overflows"
+    ),
     "arclength.py: `spline` is too large for float64 arc lengths": (
         "the check before it keeps derivative coefficients within 1e150, so a squared speed "
         "is at most ~4e301 per coordinate and its sum overflows only past ~1e7 dimensions"

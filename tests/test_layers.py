@@ -52,6 +52,11 @@ LAYERS: list[tuple[str, list[str]]] = [
     ),
     ("motion and editing", ["follower", "_chunks", "edit"]),
     (
+        "batches of paths",
+        ["_batch_tangents", "_batch_kernels", "_batch_reference", "_spline_batch", "batch",
+         "distributed"],
+    ),
+    (
         "the package and its programs",
         ["_compat", "__init__", "car", "_explainer_api", "_websocket", "explainer", "demo",
          "__main__"],

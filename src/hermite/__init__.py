@@ -24,7 +24,11 @@ checks each import, also those inside functions):
 6. :mod:`hermite.follower`: :class:`Follower` and :class:`DistanceProfile`, objects moving
    along paths frame by frame; :mod:`hermite.edit`: :class:`EditablePath`, a Catmull-Rom path
    and its table that edits rebuild only locally.
-7. The programs behind ``python -m hermite``: :mod:`hermite.car` (the car on the 3D track),
+7. Batches of paths: :mod:`hermite.batch`, many Catmull-Rom paths and their arc-length
+   tables in shared buffers (:class:`SplineBatch`, :class:`BatchTable`), built and queried in
+   one call each; :mod:`hermite.distributed`, a batch's tables in shards on Dask workers (the
+   ``dask`` extra; the package itself never imports Dask).
+8. The programs behind ``python -m hermite``: :mod:`hermite.car` (the car on the 3D track),
    :mod:`hermite.explainer` (the explainer, a web page served on this machine, answering
    from ``_explainer_api``) and :mod:`hermite.demo` (its figures as image files). Drawing with
    matplotlib (the car's animation, ``demo``) needs the ``demo`` extra.
@@ -40,6 +44,7 @@ from typing import Any
 from hermite import _compat, _jit, quaternion
 from hermite.arclength import ArcLengthTable, sample_by_distance
 from hermite.basis import HERMITE_MATRIX, hermite_basis, hermite_matrix
+from hermite.batch import BatchTable, SplineBatch
 from hermite.closest import closest_parameter
 from hermite.edit import EditablePath
 from hermite.engines import (
@@ -63,12 +68,14 @@ __all__ = [
     "ENGINES",
     "HERMITE_MATRIX",
     "ArcLengthTable",
+    "BatchTable",
     "DistanceProfile",
     "EditablePath",
     "EngineConvention",
     "Follower",
     "FrameTable",
     "HermiteSpline",
+    "SplineBatch",
     "catmull_rom",
     "closest_parameter",
     "engine_convention",

@@ -195,15 +195,16 @@ class ArcLengthTable(DistanceQueries):
     def _from_intervals(
         cls, spline: HermiteSpline, intervals: tuple[FloatArray, FloatArray, FloatArray],
         stats: FloatArray | None, samples_per_segment: int | None, tolerance: float | None,
+        clamp: bool = True,
     ) -> ArcLengthTable:  # fmt: skip
         """The table of ``spline`` from its intervals measured already, none measured again.
 
         ``intervals`` are the nodes (from u = 0 and s = 0) and inverse rows of all its
         segments, as the build makes them (an :class:`~hermite.EditablePath`'s chunks, joined);
-        the table's other options are the defaults.
+        ``clamp`` is its ``out_of_range == "clamp"``.
         """
         table = object.__new__(cls)
-        table._spline, table._memo, table._clamp = spline, DerivedCache(), True
+        table._spline, table._memo, table._clamp = spline, DerivedCache(), clamp
         table._samples, table._tolerance = samples_per_segment, tolerance
         u_nodes, s_nodes, inverse = intervals
         table._store(spline, [u_nodes], [s_nodes], [inverse], stats)
