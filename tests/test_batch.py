@@ -9,6 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import hermite._threads
+import hermite.batch
 import twins
 from hermite import ArcLengthTable, BatchTable, SplineBatch, catmull_rom
 from hermite import _batch_kernels as kernels
@@ -243,3 +245,28 @@ def test_padded_points_and_ragged_points_agree():
 
 def test_implementations_are_what_they_say():
     twins.check_implementations(IMPLEMENTATIONS, reference)
+
+
+def test_threads_split_paths_and_change_no_answer(monkeypatch):
+    rng = np.random.default_rng(10)
+    paths = [rng.normal(size=(n, 2)) for n in rng.integers(2, 9, size=40)]
+    batch = SplineBatch(paths)
+    path_index = rng.integers(0, 40, size=500)
+    d = rng.uniform(-1.0, 5.0, size=500)
+    one_thread = BatchTable(batch)
+    expected = (one_thread._buffer, one_thread.sample_by_distance(path_index, d),
+                one_thread.evenly_spaced(n=20).values)  # fmt: skip
+    monkeypatch.setattr(hermite.batch, "_CHUNK_SEGMENTS", 10)
+    monkeypatch.setattr(hermite.batch, "_CHUNK_QUERIES", 10)
+    monkeypatch.setattr(hermite._threads, "workers", lambda: 3)
+    assert len(hermite.batch._path_ranges(batch.segment_offsets, 10)) == 3
+    threaded = BatchTable(batch)
+    assert np.array_equal(threaded._buffer, expected[0])
+    assert np.array_equal(threaded._starts, one_thread._starts)
+    assert np.array_equal(threaded._stats, one_thread._stats)
+    assert np.array_equal(threaded.sample_by_distance(path_index, d), expected[1])
+    assert np.array_equal(threaded.evenly_spaced(n=20).values, expected[2])
+    strict = BatchTable(batch, out_of_range="error")
+    first = int(np.flatnonzero((d < 0) | (d > strict.lengths[path_index]))[0])
+    with pytest.raises(ValueError, match=rf"at index \({first},\)"):  # the caller's first
+        strict.sample_by_distance(path_index, d)

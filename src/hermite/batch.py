@@ -25,12 +25,15 @@ rebuilt where it is unpickled).
 from __future__ import annotations
 
 import functools
+import itertools
+from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
 
 from hermite import _batch_kernels as _kernels
 from hermite import _table_layout as layout
+from hermite import _threads
 from hermite._arclength_queries import OUT_OF_RANGE, OutOfRange
 from hermite._spline_batch import PaddedPoints, RaggedPoints, SplineBatch, as_path_index
 from hermite._validation import (
@@ -49,6 +52,52 @@ from hermite.arclength import DEFAULT_TOLERANCE, MIN_TOLERANCE, ArcLengthTable
 __all__ = ["BatchTable", "PaddedPoints", "RaggedPoints", "SplineBatch"]
 
 _MAX_POINTS = 100_000_000  # evenly_spaced refuses to allocate more points than this
+# below these a build or a batch of queries is too quick to be worth threads (as for one path)
+_CHUNK_SEGMENTS = 4096
+_CHUNK_QUERIES = 65536
+
+
+def _path_ranges(work_offsets: IntArray, min_chunk: int) -> list[tuple[int, int]]:
+    """Consecutive ranges of paths of about equal work, one per thread (work in offsets)."""
+    n_paths, total = work_offsets.shape[0] - 1, int(work_offsets[-1])
+    chunks = min(_threads.workers(), total // min_chunk, n_paths)
+    if chunks <= 1:
+        return [(0, n_paths)]
+    cuts = np.searchsorted(work_offsets, np.linspace(0, total, chunks + 1)[1:-1])
+    bounds = sorted({0, n_paths, *(int(c) for c in cuts)})
+    return list(itertools.pairwise(bounds))
+
+
+def _in_threads(run: Callable[[int, int], int], ranges: list[tuple[int, int]]) -> int:
+    """``run(first, stop)`` on each range of paths, in the shared pool; the first bad index."""
+    if len(ranges) == 1:
+        return run(*ranges[0])
+    bad = [r for r in _threads.pool().map(lambda bounds: run(*bounds), ranges) if r >= 0]
+    return min(bad, default=-1)
+
+
+def _build(batch: SplineBatch, samples: int, tolerance: float) -> tuple[FloatArray, IntArray,
+                                                                        FloatArray]:  # fmt: skip
+    """Every path's table, built in threads over ranges of paths, joined end to end."""
+    offsets = batch.segment_offsets
+
+    def build(bounds: tuple[int, int]) -> tuple[FloatArray, IntArray, FloatArray]:
+        first, stop = offsets[bounds[0]], offsets[bounds[1]]
+        return _kernels.build_tables(batch.coefficients[first:stop],
+                                     read_only(offsets[bounds[0] : bounds[1] + 1] - first),
+                                     samples, tolerance, batch.closed)  # fmt: skip
+
+    ranges = _path_ranges(offsets, _CHUNK_SEGMENTS)
+    if len(ranges) == 1:
+        return build(ranges[0])
+    pieces = list(_threads.pool().map(build, ranges))
+    shifts = np.cumsum([0] + [piece[0].shape[0] for piece in pieces])
+    starts = [piece[1][:-1] + shift for piece, shift in zip(pieces, shifts, strict=False)]
+    return (
+        np.concatenate([piece[0] for piece in pieces]),
+        np.concatenate([*starts, shifts[-1:]]).astype(np.int64),
+        np.concatenate([piece[2] for piece in pieces]),
+    )
 
 
 def _check_rates(batch: SplineBatch) -> None:
@@ -131,10 +180,7 @@ class BatchTable:
                 DEFAULT_TOLERANCE if tolerance is None else tolerance, MIN_TOLERANCE, 0.1
             )
         _check_rates(batch)
-        buffer, starts, stats = _kernels.build_tables(
-            batch.coefficients, batch.segment_offsets, self._samples or 0,
-            self._tolerance or 0.0, batch.closed,
-        )  # fmt: skip
+        buffer, starts, stats = _build(batch, self._samples or 0, self._tolerance or 0.0)
         self._buffer, self._starts = read_only(buffer), read_only(starts)
         self._lengths = read_only(buffer[starts[:-1] + layout.LENGTH])
         self._stats: FloatArray | None = None
@@ -211,17 +257,29 @@ class BatchTable:
         )
         flat_index = read_only(np.ascontiguousarray(index.reshape(-1)))
         order, offsets = _kernels.group_by_path(flat_index, len(self))
-        grouped = read_only(distances.reshape(-1)[order])
+        offsets, grouped = read_only(offsets), read_only(distances.reshape(-1)[order])
+        buffer, starts = self._buffer, self._starts  # for the threads' closures
         if nu is None:
             out = np.empty(grouped.shape[0])
-            bad = _kernels.param_grouped(self._buffer, self._starts, read_only(offsets),
-                                         grouped, clamp, out)  # fmt: skip
+
+            def run(first: int, stop: int) -> int:
+                paths = slice(first, stop + 1)
+                return _kernels.param_grouped(buffer, starts[paths], offsets[paths], grouped,
+                                              clamp, out)  # fmt: skip
         else:
             out = np.empty((grouped.shape[0], self._batch.dim))
-            bad = _kernels.sample_grouped(self._buffer, self._starts, read_only(offsets),
-                                          grouped, nu, clamp, out)  # fmt: skip
-        if bad >= 0:
-            self._raise_bad_distance(distances, int(order[bad]), int(flat_index[order[bad]]))
+
+            def run(first: int, stop: int) -> int:
+                paths = slice(first, stop + 1)
+                return _kernels.sample_grouped(buffer, starts[paths], offsets[paths], grouped,
+                                               nu, clamp, out)  # fmt: skip
+
+        bad = _in_threads(run, _path_ranges(offsets, _CHUNK_QUERIES))
+        if bad >= 0:  # outside an open path, without clamping: name the caller's first one
+            flat = distances.reshape(-1)
+            outside = (flat < 0.0) | (flat > self._lengths[flat_index])
+            first_bad = int(np.argmax(outside))
+            self._raise_bad_distance(distances, first_bad, int(flat_index[first_bad]))
         result = np.empty_like(out)
         result[order] = out
         return result.reshape(distances.shape + out.shape[1:])
@@ -340,9 +398,16 @@ class BatchTable:
         distances, offsets = self._even_distances(n, spacing)
         order = check_derivative_order(nu, 2)
         values = np.empty((distances.shape[0], self._batch.dim))
-        # sorted within each path and inside it: one walk along each table's intervals
-        _kernels.sample_sorted(self._buffer, self._starts, read_only(offsets),
-                               read_only(distances), order, values)  # fmt: skip
+        buffer, starts = self._buffer, self._starts
+        offsets, distances = read_only(offsets), read_only(distances)
+
+        def run(first: int, stop: int) -> int:
+            # sorted within each path and inside it: one walk along each table's intervals
+            _kernels.sample_sorted(buffer, starts[first : stop + 1], offsets[first : stop + 1],
+                                   distances, order, values)  # fmt: skip
+            return -1
+
+        _in_threads(run, _path_ranges(offsets, _CHUNK_QUERIES))
         if not padded:
             return RaggedPoints(values, offsets)
         counts = np.diff(offsets)
