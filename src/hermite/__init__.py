@@ -152,6 +152,13 @@ def warm_up(progress: Callable[[int, int, str], object] | None = None) -> None:
     table.closest_distance([[0.5, 0.5, 0.0]], near=0.5, window=0.5)
     table.closest_distance([0.5, 0.5, 0.0], near=0.5, window=0.5)  # a follower's one point
     closest_parameter(path, [[0.5, 0.5, 0.0]], ranges=[[0.0, 1.5]])
+    batch = SplineBatch([path.points, path.points[:2]])  # a batch's own kernels
+    batch([0, 1], [0.5, 1.0], nu=1)
+    for tables in (BatchTable(batch), BatchTable(batch, samples_per_segment=4)):
+        tables.param_at([0, 1], [0.5, 0.25])
+        for nu in (0, 1):
+            tables.sample_by_distance([0, 1], [0.5, 0.25], nu=nu)
+            tables.evenly_spaced(n=3, nu=nu)
 
 
 # The file formats need their extras (``hermite[svg]``, ``hermite[gltf]``), so they load when
