@@ -77,7 +77,11 @@ def build_tables(
     n_total, _, dim = coefficients.shape
     stats = np.zeros((n_total, 3))
     starts = np.empty(n_paths + 1, dtype=np.int64)
-    buffer = np.empty(64 * n_total + HEADER * n_paths + 64)
+    # a chord table's size is known; a certified one's, guessed at 8 intervals a segment
+    intervals = samples if samples > 0 else 8
+    width = 0 if samples > 0 else INVERSE_ORDER
+    per_segment = 4 * dim + 1 + intervals * (width + 3)
+    buffer = np.empty(per_segment * n_total + (HEADER + 4) * n_paths + 64)
     end = 0
     for p in range(n_paths):
         first, stop = segment_offsets[p], segment_offsets[p + 1]
