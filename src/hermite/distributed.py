@@ -41,8 +41,12 @@ class Client(Protocol):
     to ``map`` and ``gather`` only, never reads them itself.
     """
 
-    def scatter(self, data: list[Any]) -> list[Any]:
-        """Send each object of ``data`` to a worker; one future per object."""
+    def scatter(self, data: list[Any], *, hash: bool = True) -> list[Any]:
+        """Send each object of ``data`` to a worker; one future per object.
+
+        hermite passes ``hash=False``: new keys each time, so that the client does not hash
+        the shards first (Dask would pickle each once more to hash it).
+        """
         ...
 
     def map(self, func: Callable[..., Any], *iterables: Iterable[Any]) -> list[Any]:
@@ -91,8 +95,8 @@ class SerialClient:
     [1, 2, 3]
     """
 
-    def scatter(self, data: list[Any]) -> list[Any]:
-        """Wrap each object of ``data`` in a future (nothing is copied)."""
+    def scatter(self, data: list[Any], *, hash: bool = True) -> list[Any]:
+        """Wrap each object of ``data`` in a future (nothing is copied; ``hash`` is ignored)."""
         return [_Done(item) for item in data]
 
     def map(self, func: Callable[..., Any], *iterables: Iterable[Any]) -> list[Any]:
@@ -139,12 +143,18 @@ def shard(batch: SplineBatch, parts: int) -> list[SplineBatch]:
     return batch.split(parts)
 
 
-def _default_parts(client: Client) -> int:
-    """One shard per worker thread: with equal segment counts, each thread gets equal work."""
-    threads = sum(int(count) for count in client.nthreads().values())
-    if threads < 1:
-        raise ValueError("`client` has no workers: start some, or pass `parts`")
-    return threads
+def _shards(client: Client, batch: SplineBatch, parts: int | None) -> list[SplineBatch]:
+    """``batch`` split in ``parts``, by default one shard per worker thread of ``client``.
+
+    With about equal segment counts, each thread gets about equal work.
+    """
+    if not isinstance(batch, SplineBatch):
+        raise TypeError(f"`batch` must be a SplineBatch, got {type(batch).__name__}")
+    if parts is None:
+        parts = sum(int(count) for count in client.nthreads().values())
+        if parts < 1:
+            raise ValueError("`client` has no workers: start some, or pass `parts`")
+    return shard(batch, parts)
 
 
 # -- what the workers run: module functions, so that they pickle by reference -------------------
@@ -174,6 +184,17 @@ def _evenly_spaced(
     points = table.evenly_spaced(n=n, spacing=spacing, nu=nu)
     assert isinstance(points, RaggedPoints), "padded=False gives RaggedPoints"
     return points
+
+
+def _build_and_sample(
+    part: SplineBatch,
+    n: int | None,
+    spacing: float | None,
+    nu: int,
+    samples_per_segment: int | None,
+    tolerance: float | None,
+) -> RaggedPoints:
+    return _evenly_spaced(_build(part, samples_per_segment, tolerance, "clamp"), n, spacing, nu)
 
 
 def _query(
@@ -254,10 +275,7 @@ class ShardedTable:
         tolerance: float | None = None,
         out_of_range: OutOfRange = "clamp",
     ) -> None:
-        if not isinstance(batch, SplineBatch):
-            raise TypeError(f"`batch` must be a SplineBatch, got {type(batch).__name__}")
-        count = _default_parts(client) if parts is None else parts
-        shards = shard(batch, count)
+        shards = _shards(client, batch, parts)
         self._client = client
         self.futures = client.map(
             functools.partial(
@@ -266,7 +284,7 @@ class ShardedTable:
                 tolerance=tolerance,
                 out_of_range=out_of_range,
             ),
-            client.scatter(shards),
+            client.scatter(shards, hash=False),
         )
         self.n_paths = len(batch)
         self.dim = batch.dim
@@ -376,7 +394,7 @@ class ShardedTable:
             task = functools.partial(_query, nu=nu, out_of_range=out_of_range)
             tables = [self.futures[k] for k in asked]
             answers = self._client.gather(
-                self._client.map(task, tables, self._client.scatter(queries))
+                self._client.map(task, tables, self._client.scatter(queries, hash=False))
             )
             out[order] = np.concatenate(answers)
         return out.reshape(index.shape + tail)
@@ -395,9 +413,9 @@ def evenly_spaced_on(
 ) -> RaggedPoints:
     """Points at equal distances along every path of ``batch``, computed on ``client``'s workers.
 
-    One job: the shards travel to the workers, each worker builds its shard's table and samples
-    it, and the points come back joined in the batch's order (:class:`ShardedTable` keeps the
-    tables for more queries).
+    One task per shard: the shards travel to the workers, each worker builds its shard's table,
+    samples it and drops it, and the points come back joined in the batch's order
+    (:class:`ShardedTable` keeps the tables on the workers for more queries).
 
     Parameters
     ----------
@@ -429,10 +447,16 @@ def evenly_spaced_on(
            [2., 0.],
            [4., 0.]])
     """
-    tables = ShardedTable(
-        client, batch, parts=parts, samples_per_segment=samples_per_segment, tolerance=tolerance
+    task = functools.partial(
+        _build_and_sample,
+        n=n,
+        spacing=spacing,
+        nu=nu,
+        samples_per_segment=samples_per_segment,
+        tolerance=tolerance,
     )
-    return tables.evenly_spaced(n=n, spacing=spacing, nu=nu)
+    shards = client.scatter(_shards(client, batch, parts), hash=False)
+    return RaggedPoints.concatenate(client.gather(client.map(task, shards)))
 
 
 def sample_on(
