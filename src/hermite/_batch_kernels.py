@@ -271,8 +271,14 @@ def sample_sorted(buffer: FloatArray, starts: IntArray, query_offsets: IntArray,
     first_scratch, second_scratch = np.empty(dim), np.empty(dim)
     lows, sigmas, u = np.empty(BLOCK, dtype=np.int64), np.empty(BLOCK), np.empty(BLOCK)
     rows = np.empty((INVERSE_ORDER, BLOCK))
+    ahead = np.empty(1)  # where the loads ahead go, so that they are not optimised away
     for p in range(starts.shape[0] - 1):
         base = starts[p]
+        if p + 2 < starts.shape[0]:  # the next path's table, one load a cache line: loads
+            touched = 0.0  # independent of each other, so their misses overlap (a third off)
+            for i in range(starts[p + 1], starts[p + 2], 8):
+                touched += buffer[i]
+            ahead[0] = touched
         m, order = int(buffer[base + N_INTERVALS]), int(buffer[base + ORDER])
         n_segments, closed = int(buffer[base + N_SEGMENTS]), buffer[base + CLOSED] != 0.0
         u_nodes = base + int(buffer[base + OFFSETS + 1])
