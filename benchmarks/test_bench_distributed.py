@@ -6,6 +6,10 @@ uniform random points in [0, 10]^3, their certified tables (1e-10) and ``evenly_
 - "baseline-one-process": ``BatchTable(SplineBatch(points, offsets)).evenly_spaced(n=50)`` here,
   with the threads the environment sets (``HERMITE_NUM_THREADS=1``: one thread, the issue's
   comparison; unset: one per core, two here).
+- "two-plain-processes": the same split by hand over a ``ProcessPoolExecutor`` of two
+  processes (one thread each), no Dask: each gets half of the points and offsets, builds its
+  batch and tables, resamples and returns the values, and the halves are joined. What two
+  processes gain on this machine at best, the control for the Dask row.
 - "dask-2-workers": ``hermite.distributed.evenly_spaced_on(client, SplineBatch(points,
   offsets), n=50)`` on a ``LocalCluster`` of two worker processes with one thread each (and
   ``HERMITE_NUM_THREADS=1`` in them): the batch split in two (the client), each half pickled to
@@ -23,7 +27,9 @@ paths, not 20,000, and each callable runs once more, untimed.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
@@ -78,14 +84,45 @@ def client():
         yield client
 
 
-@pytest.mark.parametrize("way", ["baseline-one-process", "dask-2-workers"])
-def test_build_and_evenly_spaced(benchmark, paths, n_paths, client, way):
+def _one_thread():
+    os.environ["HERMITE_NUM_THREADS"] = "1"
+
+
+def _half(points, offsets):
+    """One plain process's half of the job: its paths' batch, tables and resampled points."""
+    return hermite.BatchTable(hermite.SplineBatch(points, offsets)).evenly_spaced(n=50)
+
+
+@pytest.fixture(scope="module")
+def pool():
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(WORKERS, mp_context=context, initializer=_one_thread) as pool:
+        small = np.random.default_rng(0).uniform(0.0, 10.0, (8 * POINTS, 3))
+        list(pool.map(_half, [small] * WORKERS, [np.arange(9) * POINTS] * WORKERS))  # warm-up
+        yield pool
+
+
+def in_two_processes(pool, points, offsets):
+    middle = (len(offsets) - 1) // 2
+    cut = offsets[middle]
+    parts = pool.map(
+        _half, [points[:cut], points[cut:]], [offsets[: middle + 1], offsets[middle:] - cut]
+    )
+    return hermite.batch.RaggedPoints.concatenate(list(parts))
+
+
+@pytest.mark.parametrize("way", ["baseline-one-process", "two-plain-processes", "dask-2-workers"])
+def test_build_and_evenly_spaced(benchmark, paths, n_paths, client, pool, way):
     _label(benchmark, f"{n_paths} paths of {POINTS} points: certified build + evenly_spaced(n=50)")
     points, offsets = paths
     if way == "baseline-one-process":
 
         def run():
             return hermite.BatchTable(hermite.SplineBatch(points, offsets)).evenly_spaced(n=50)
+    elif way == "two-plain-processes":
+
+        def run():
+            return in_two_processes(pool, points, offsets)
     else:
 
         def run():
@@ -94,7 +131,7 @@ def test_build_and_evenly_spaced(benchmark, paths, n_paths, client, way):
     run()  # warm-up
     result = benchmark.pedantic(run, rounds=5, iterations=1)
     assert result.values.shape == (n_paths * 50, 3)
-    if way == "dask-2-workers":
+    if way != "baseline-one-process":
         reference = hermite.BatchTable(hermite.SplineBatch(points, offsets)).evenly_spaced(n=50)
         assert np.array_equal(result.values, reference.values)
 
