@@ -1838,6 +1838,16 @@ CASES = [
         esc("`client` has no workers: start some, or pass `parts`"),
         id="distributed-no-workers",
     ),
+    pytest.param(
+        lambda: sharded.ShardedTable(
+            sharded.SerialClient(), hermite.SplineBatch([TWO, TWO]), parts=2
+        ).param_at([[0, 1]], [0.5, 1.5], out_of_range="error"),
+        ValueError,
+        esc("`d` must lie in [0, ")
+        + r"1\.0\d*"
+        + esc("] on open path 1 with out_of_range='error', got 1.5 at index (0, 1)"),
+        id="distributed-distance-outside",
+    ),
     # -- _spline_batch.py and batch.py: batches of paths and their tables --------------------
     pytest.param(
         lambda: hermite.batch.RaggedPoints.concatenate([]),
