@@ -131,10 +131,19 @@ def test_an_error_on_a_worker_is_raised_here(tables, batch, reference):
         ours = tables.param_at([0, 5], beyond, out_of_range="error")
         assert np.array_equal(ours, reference.param_at([0, 5], beyond, out_of_range="error"))
     else:
-        with pytest.raises(ValueError, match="out_of_range='error'"):
-            tables.param_at([0, 5], beyond, out_of_range="error")
+        with pytest.raises(ValueError, match="out_of_range='error'") as expected:
+            reference.param_at([[0, 5, 5]], [[0.0, -1.0, 0.5]], out_of_range="error")
+        for query in [tables.param_at, tables.sample_by_distance]:
+            with pytest.raises(ValueError, match="out_of_range='error'") as raised:
+                query([[0, 5, 5]], [[0.0, -1.0, 0.5]], out_of_range="error")
+            assert str(raised.value) == str(expected.value)  # the caller's path and position
     with pytest.raises(ValueError, match="`nu` must be"):
         tables.sample_by_distance(0, 0.0, nu=3)
+    with pytest.raises(ValueError, match="`d` must be finite") as expected:
+        reference.param_at([1, 2], [0.0, np.nan])
+    with pytest.raises(ValueError, match="`d` must be finite") as raised:
+        tables.param_at([1, 2], [0.0, np.nan])
+    assert str(raised.value) == str(expected.value)
 
 
 def test_a_bad_option_raises_at_construction_as_the_table_would(client, batch):
@@ -172,9 +181,10 @@ def test_more_parts_than_paths_gives_one_path_a_shard():
     assert_ragged_equal(tables.evenly_spaced(n=3), BatchTable(batch).evenly_spaced(n=3))
 
 
-def test_shard_is_split_and_its_shards_join_back(batch):
-    shards = sharding.shard(batch, 3)
-    assert [len(part) for part in shards] == [len(part) for part in batch.split(3)]
+def test_the_shards_are_the_batch_split_and_join_back(batch):
+    tables = sharding.ShardedTable(sharding.SerialClient(), batch, parts=3)
+    shards = batch.split(3)
+    np.testing.assert_array_equal(tables.path_offsets, np.cumsum([0, *map(len, shards)]))
     joined = SplineBatch.concatenate(shards)
     assert np.array_equal(joined.points, batch.points)
     assert np.array_equal(joined.offsets, batch.offsets)

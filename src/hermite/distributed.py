@@ -28,10 +28,17 @@ import numpy as np
 import numpy.typing as npt
 
 from hermite._spline_batch import as_path_index
-from hermite._validation import FloatArray, OutOfRange, as_float_array, check_derivative_order
+from hermite._validation import (
+    OUT_OF_RANGE,
+    FloatArray,
+    OutOfRange,
+    as_float_array,
+    check_choice,
+    check_derivative_order,
+)
 from hermite.batch import BatchTable, RaggedPoints, SplineBatch
 
-__all__ = ["Client", "SerialClient", "ShardedTable", "evenly_spaced_on", "sample_on", "shard"]
+__all__ = ["Client", "SerialClient", "ShardedTable", "evenly_spaced_on", "sample_on"]
 
 
 class Client(Protocol):
@@ -114,35 +121,6 @@ class SerialClient:
         return {"serial": 1}
 
 
-def shard(batch: SplineBatch, parts: int) -> list[SplineBatch]:
-    """Split ``batch`` into at most ``parts`` contiguous shards of about equal segment counts.
-
-    The same as :meth:`SplineBatch.split <hermite.SplineBatch.split>`, named for what it is for:
-    :meth:`SplineBatch.concatenate <hermite.SplineBatch.concatenate>` of the shards is
-    ``batch``, paths in their order.
-
-    Parameters
-    ----------
-    batch : SplineBatch
-    parts : int
-        How many shards at most (each holds at least one path).
-
-    Returns
-    -------
-    list of SplineBatch
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hermite import SplineBatch
-    >>> from hermite.distributed import shard
-    >>> batch = SplineBatch([np.zeros((4, 2)) + k for k in range(5)])
-    >>> [len(part) for part in shard(batch, 2)]
-    [3, 2]
-    """
-    return batch.split(parts)
-
-
 def _shards(client: Client, batch: SplineBatch, parts: int | None) -> list[SplineBatch]:
     """``batch`` split in ``parts``, by default one shard per worker thread of ``client``.
 
@@ -154,7 +132,7 @@ def _shards(client: Client, batch: SplineBatch, parts: int | None) -> list[Splin
         parts = sum(int(count) for count in client.nthreads().values())
         if parts < 1:
             raise ValueError("`client` has no workers: start some, or pass `parts`")
-    return shard(batch, parts)
+    return batch.split(parts)
 
 
 # -- what the workers run: module functions, so that they pickle by reference -------------------
@@ -212,11 +190,12 @@ def _query(
 class ShardedTable:
     """A :class:`~hermite.BatchTable` in shards, each built and kept on a worker of ``client``.
 
-    ``ShardedTable(client, batch)`` splits ``batch`` (:func:`shard`), scatters the shards (their
-    points, offsets and options), builds each shard's table on the worker that holds it and
-    waits for the tables' lengths, so a bad option raises here, as ``BatchTable`` would. The
-    tables stay on the workers while this object lives; its queries send the distances to them
-    and gather the answers, which equal ``BatchTable(batch, ...)``'s bit for bit.
+    ``ShardedTable(client, batch)`` splits ``batch`` (:meth:`~hermite.SplineBatch.split`),
+    scatters the shards (their points, offsets and options), builds each shard's table on the
+    worker that holds it and waits for the tables' lengths, so a bad option raises here, as
+    ``BatchTable`` would. The tables stay on the workers while this object lives; its queries
+    are checked here, sent to the shards that hold their paths, and answered there, equal to
+    ``BatchTable(batch, ...)``'s answers bit for bit.
 
     Parameters
     ----------
@@ -288,6 +267,8 @@ class ShardedTable:
         )
         self.n_paths = len(batch)
         self.dim = batch.dim
+        self._closed = batch.closed
+        self._out_of_range = out_of_range
         self.parts = len(shards)
         self.path_offsets = np.cumsum([0, *(len(part) for part in shards)], dtype=np.int64)
         self.path_offsets.flags.writeable = False
@@ -339,9 +320,8 @@ class ShardedTable:
             As for :meth:`BatchTable.sample_by_distance
             <hermite.BatchTable.sample_by_distance>`.
         out_of_range : {"clamp", "error"}, optional
-            Override the tables' policy for distances outside an open path. An error is
-            raised on the worker and re-raised here; its message counts paths and query
-            positions within the shard's own queries.
+            Override the tables' policy for distances outside an open path; with ``"error"``
+            the distances are checked here, before any is sent, against :attr:`lengths`.
 
         Returns
         -------
@@ -367,6 +347,24 @@ class ShardedTable:
         """
         return self._route(path_index, d, None, out_of_range)
 
+    def _check_inside(
+        self, d: FloatArray, index: npt.NDArray[np.int64], shape: tuple[int, ...]
+    ) -> None:
+        """Refuse the first distance outside its open path, numbered as the caller numbers it.
+
+        (The shards would find it too, but name their own paths and positions.)
+        """
+        lengths = self.lengths[index]
+        outside = (d < 0.0) | (d > lengths)
+        if outside.any():
+            first = int(np.argmax(outside))
+            where = tuple(int(i) for i in np.unravel_index(first, shape))
+            raise ValueError(
+                f"`d` must lie in [0, {float(lengths[first])!r}] on open path "
+                f"{int(index[first])} with out_of_range='error', got {float(d[first])!r} at "
+                f"index {where}"
+            )
+
     def _route(
         self,
         path_index: npt.ArrayLike,
@@ -380,6 +378,9 @@ class ShardedTable:
         )
         flat_index = index.ravel()
         flat_d = distances.ravel()
+        policy = self._out_of_range if out_of_range is None else out_of_range
+        if check_choice(policy, "out_of_range", OUT_OF_RANGE) == "error" and not self._closed:
+            self._check_inside(flat_d, flat_index, distances.shape)
         owner = np.searchsorted(self.path_offsets, flat_index, side="right") - 1
         order = np.argsort(owner, kind="stable")
         bounds = np.searchsorted(owner[order], np.arange(self.parts + 1))
