@@ -270,3 +270,12 @@ def test_threads_split_paths_and_change_no_answer(monkeypatch):
     first = int(np.flatnonzero((d < 0) | (d > strict.lengths[path_index]))[0])
     with pytest.raises(ValueError, match=rf"at index \({first},\)"):  # the caller's first
         strict.sample_by_distance(path_index, d)
+
+
+def test_sizes_count_the_arrays():
+    import sys
+
+    batch = SplineBatch([np.zeros((12, 3)) + k for k in range(10)])
+    table = BatchTable(batch)
+    assert sys.getsizeof(batch) >= batch.nbytes > 10 * 12 * 3 * 8
+    assert sys.getsizeof(table) >= table.nbytes + batch.nbytes

@@ -282,6 +282,10 @@ class SplineBatch:
                   self._coefficients, self._ends, self._end_tangents)  # fmt: skip
         return sum(int(a.nbytes) for a in arrays if a is not None)
 
+    def __sizeof__(self) -> int:
+        # the arrays too, so that memory accounting (sys.getsizeof, Dask's) sees their bytes
+        return object.__sizeof__(self) + self.nbytes
+
     def path_points(self, index: int) -> FloatArray:
         """The points of path ``index``, shape ``(n_index, dim)``."""
         first, stop = self._bounds(index, self._offsets)

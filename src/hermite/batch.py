@@ -229,6 +229,10 @@ class BatchTable:
         arrays = (self._buffer, self._starts, self._lengths, self._stats, self._max_errors)
         return sum(int(a.nbytes) for a in arrays if a is not None)
 
+    def __sizeof__(self) -> int:
+        # the tables and the batch, so that memory accounting (Dask's) sees what a table holds
+        return object.__sizeof__(self) + self.nbytes + self._batch.__sizeof__()
+
     def table(self, index: int) -> ArcLengthTable:
         """Path ``index``'s table as an :class:`~hermite.ArcLengthTable` (nothing measured again).
 
