@@ -181,6 +181,16 @@ def test_more_parts_than_paths_gives_one_path_a_shard():
     assert_ragged_equal(tables.evenly_spaced(n=3), BatchTable(batch).evenly_spaced(n=3))
 
 
+def test_the_serial_client_runs_tasks_at_once_in_order():
+    client = sharding.SerialClient()
+    futures = client.map(divmod, client.scatter([7, 9], hash=False), [2, 4])
+    assert [future.result() for future in futures] == [(3, 1), (2, 1)]
+    assert client.gather(futures) == [(3, 1), (2, 1)]
+    assert client.nthreads() == {"serial": 1}
+    batch = SplineBatch([[[0.0], [1.0]], [[0.0], [2.0]]])
+    assert repr(sharding.ShardedTable(client, batch)) == "ShardedTable(n_paths=2, dim=1, parts=1)"
+
+
 def test_the_shards_are_the_batch_split_and_join_back(batch):
     tables = sharding.ShardedTable(sharding.SerialClient(), batch, parts=3)
     shards = batch.split(3)
