@@ -161,13 +161,9 @@ def test_the_tables_live_on_both_workers(client, batch):
     assert len({worker for workers in holders.values() for worker in workers}) == 2
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BatchTable has no __sizeof__: Dask counts a table as about 100 bytes, so a query "
-    "task may run where its query was scattered and copy the table there (rebuilt on arrival); "
-    "remove this mark when hermite.batch gives BatchTable and SplineBatch a __sizeof__",
-)
 def test_the_cluster_counts_a_table_by_its_bytes(client, batch, reference):
+    # Dask's scheduler places a task by the bytes of its inputs: a table it counted as a few
+    # bytes would be copied to where a query was scattered, and rebuilt there
     tables = sharding.ShardedTable(client, batch, parts=1)
     (size,) = client.nbytes([future.key for future in tables.futures], summary=False).values()
     assert size >= reference.nbytes
