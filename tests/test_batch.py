@@ -146,6 +146,12 @@ def test_split_and_concatenate_keep_every_path():
         shards = batch.split(parts)
         assert len(shards) == min(parts, 11)
         assert SplineBatch.concatenate(shards) == batch
+        for shard in shards:  # sliced out of the batch: as if built from the shard's points
+            built = SplineBatch(np.array(shard.points), np.array(shard.offsets))
+            assert built == shard
+            for name in ("segment_offsets", "segment_tangents", "coefficients", "_ends"):
+                assert np.array_equal(getattr(built, name), getattr(shard, name)), name
+            assert not shard.coefficients.flags.writeable
     ragged = BatchTable(batch, samples_per_segment=4).evenly_spaced(n=5)
     joined = RaggedPoints.concatenate(
         [BatchTable(s, samples_per_segment=4).evenly_spaced(n=5) for s in batch.split(3)]
@@ -279,3 +285,13 @@ def test_sizes_count_the_arrays():
     table = BatchTable(batch)
     assert sys.getsizeof(batch) >= batch.nbytes > 10 * 12 * 3 * 8
     assert sys.getsizeof(table) >= table.nbytes + batch.nbytes
+
+
+def test_sharded_evenly_spaced_pads_like_the_batch():
+    from hermite.distributed import SerialClient, ShardedTable
+
+    batch = SplineBatch([[[0.0], [1.0]], [[0.0], [3.0]], [[0.0], [0.5], [2.0]]])
+    expected = BatchTable(batch).evenly_spaced(spacing=0.5, padded=True)
+    padded = ShardedTable(SerialClient(), batch, parts=2).evenly_spaced(spacing=0.5, padded=True)
+    assert np.array_equal(padded.mask, expected.mask)
+    assert np.array_equal(padded.values, expected.values, equal_nan=True)

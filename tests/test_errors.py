@@ -1846,7 +1846,7 @@ CASES = [
         esc("`d` must lie in [0, ")
         + r"1\.0\d*"
         + esc("] on open path 1 with out_of_range='error', got 1.5 at index (0, 1)"),
-        id="distributed-distance-outside",
+        id="spline_batch-distance-outside-sharded",
     ),
     # -- _spline_batch.py and batch.py: batches of paths and their tables --------------------
     pytest.param(
@@ -2036,7 +2036,7 @@ CASES = [
         ValueError,
         esc("`d` must lie in [0, 2.0] on open path 1 with out_of_range='error', got 2.5 at ")
         + esc("index (1,)"),
-        id="batch-distance-outside",
+        id="spline_batch-distance-outside",
     ),
     pytest.param(
         lambda: batch_table().evenly_spaced(),
@@ -2053,7 +2053,7 @@ CASES = [
     pytest.param(
         lambda: batch_table().evenly_spaced(n=0),
         ValueError,
-        esc("`n` must be in [1, 50000000], got 0"),
+        esc("`n` must be in [1, 50000000] for 2 paths (at most 100000000 points in all), got 0"),
         id="batch-even-n-range",
     ),
     pytest.param(

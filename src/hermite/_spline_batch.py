@@ -31,7 +31,7 @@ from hermite._validation import (
 from hermite.spline import HermiteSpline
 from hermite.tangents import END_CONDITIONS
 
-__all__ = ["PaddedPoints", "RaggedPoints", "SplineBatch", "as_path_index"]
+__all__ = ["PaddedPoints", "RaggedPoints", "SplineBatch", "as_path_index", "refuse_outside"]
 
 _SPLINE_OUT_OF_RANGE = ("error", "clamp", "extrapolate")
 
@@ -68,6 +68,23 @@ class RaggedPoints(NamedTuple):
         ]
         values = np.concatenate([part.values for part in parts])
         return cls(values, np.concatenate(offsets).astype(np.int64))
+
+    def padded(self) -> PaddedPoints:
+        """The same values padded with NaN to the longest path's count, and their mask.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> ragged = RaggedPoints(np.arange(3.0).reshape(3, 1), np.array([0, 1, 3]))
+        >>> ragged.padded().mask
+        array([[ True, False],
+               [ True,  True]])
+        """
+        counts = np.diff(self.offsets)
+        mask = np.arange(int(counts.max(initial=0)))[np.newaxis, :] < counts[:, np.newaxis]
+        grid = np.full((counts.shape[0], mask.shape[1], *self.values.shape[1:]), np.nan)
+        grid[mask] = self.values
+        return PaddedPoints(grid, mask)
 
 
 class PaddedPoints(NamedTuple):
@@ -147,6 +164,23 @@ def _as_ragged_points(points: object, offsets: npt.ArrayLike | None) -> tuple[Fl
             f"{bad - int(checked[owner])}"
         )
     return read_only(np.ascontiguousarray(flat)), checked
+
+
+def refuse_outside(d: FloatArray, path_index: IntArray, lengths: FloatArray,
+                   shape: tuple[int, ...]) -> None:  # fmt: skip
+    """Raise for the first distance ``d`` (flat) outside its open path, if there is one.
+
+    ``path_index`` (flat) gives each distance's path, ``lengths`` the paths' lengths, and
+    ``shape`` the caller's shape of the queries, to name the distance's index in it.
+    """
+    outside = (d < 0.0) | (d > lengths[path_index])
+    if outside.any():
+        first = int(np.argmax(outside))
+        path, where = int(path_index[first]), tuple(int(i) for i in np.unravel_index(first, shape))
+        raise ValueError(
+            f"`d` must lie in [0, {float(lengths[path])!r}] on open path {path} with "
+            f"out_of_range='error', got {float(d[first])!r} at index {where}"
+        )
 
 
 def as_path_index(path_index: npt.ArrayLike, n_paths: int) -> npt.NDArray[np.int64]:
@@ -384,13 +418,26 @@ class SplineBatch:
         return [self._paths(first, stop) for first, stop in itertools.pairwise(bounds)]
 
     def _paths(self, first: int, stop: int) -> SplineBatch:
-        """Paths ``[first, stop)`` as a batch of their own (their tangents are their own)."""
-        options = self._options()
-        if self._end_tangents is not None:
-            options["end_tangents"] = self._end_tangents[first:stop]
+        """Paths ``[first, stop)`` as a batch of their own, sharing this batch's arrays.
+
+        Nothing is computed again: a path's tangents and coefficients are its own, so they
+        equal the new batch's bit for bit.
+        """
         low, high = int(self._offsets[first]), int(self._offsets[stop])
-        offsets = self._offsets[first : stop + 1] - low
-        return SplineBatch(self._points[low:high], offsets, **options)
+        segments = slice(int(self._segment_offsets[first]), int(self._segment_offsets[stop]))
+        part = object.__new__(SplineBatch)
+        part._alpha, part._tension, part._closed = self._alpha, self._tension, self._closed
+        part._end = self._end
+        part._end_tangents = None if self._end_tangents is None else self._end_tangents[first:stop]
+        part._points = self._points[low:high]
+        part._offsets = read_only(self._offsets[first : stop + 1] - low)
+        part._segment_offsets = read_only(
+            self._segment_offsets[first : stop + 1] - self._segment_offsets[first]
+        )
+        part._segment_tangents = self._segment_tangents[segments]
+        part._coefficients = self._coefficients[segments]
+        part._ends = self._ends[first:stop]
+        return part
 
     @classmethod
     def concatenate(cls, batches: Sequence[SplineBatch]) -> SplineBatch:

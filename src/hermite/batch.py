@@ -35,7 +35,13 @@ from hermite import _batch_kernels as _kernels
 from hermite import _table_layout as layout
 from hermite import _threads
 from hermite._arclength_queries import OUT_OF_RANGE, OutOfRange
-from hermite._spline_batch import PaddedPoints, RaggedPoints, SplineBatch, as_path_index
+from hermite._spline_batch import (
+    PaddedPoints,
+    RaggedPoints,
+    SplineBatch,
+    as_path_index,
+    refuse_outside,
+)
 from hermite._validation import (
     FloatArray,
     IntArray,
@@ -280,22 +286,10 @@ class BatchTable:
 
         bad = _in_threads(run, _path_ranges(offsets, _CHUNK_QUERIES))
         if bad >= 0:  # outside an open path, without clamping: name the caller's first one
-            flat = distances.reshape(-1)
-            outside = (flat < 0.0) | (flat > self._lengths[flat_index])
-            first_bad = int(np.argmax(outside))
-            self._raise_bad_distance(distances, first_bad, int(flat_index[first_bad]))
+            refuse_outside(distances.reshape(-1), flat_index, self._lengths, distances.shape)
         result = np.empty_like(out)
         result[order] = out
         return result.reshape(distances.shape + out.shape[1:])
-
-    def _raise_bad_distance(self, distances: FloatArray, position: int, path: int) -> None:
-        # the only bad distance left for the kernels (as_float_array refused non-finite ones)
-        value = float(distances.reshape(-1)[position])
-        where = tuple(int(i) for i in np.unravel_index(position, distances.shape))
-        raise ValueError(
-            f"`d` must lie in [0, {float(self._lengths[path])!r}] on open path {path} with "
-            f"out_of_range='error', got {value!r} at index {where}"
-        )
 
     def param_at(self, path_index: npt.ArrayLike, d: npt.ArrayLike,
                  out_of_range: OutOfRange | None = None) -> FloatArray:  # fmt: skip
@@ -347,8 +341,11 @@ class BatchTable:
         if n is not None:
             if isinstance(n, bool) or not isinstance(n, int | np.integer):
                 raise TypeError(f"`n` must be an integer, got {n!r}")
-            if not 1 <= n <= _MAX_POINTS // len(self):
-                raise ValueError(f"`n` must be in [1, {_MAX_POINTS // len(self)}], got {n!r}")
+            if not 1 <= n <= _MAX_POINTS // len(self):  # a bound on the result's size
+                raise ValueError(
+                    f"`n` must be in [1, {_MAX_POINTS // len(self)}] for {len(self)} paths (at "
+                    f"most {_MAX_POINTS} points in all), got {n!r}"
+                )
             counts = np.full(len(self), int(n))
             # np.linspace(0, length, n, endpoint=not closed) per path, operation for operation
             div = n if closed else n - 1
@@ -412,13 +409,8 @@ class BatchTable:
             return -1
 
         _in_threads(run, _path_ranges(offsets, _CHUNK_QUERIES))
-        if not padded:
-            return RaggedPoints(values, offsets)
-        counts = np.diff(offsets)
-        mask = np.arange(int(counts.max()))[np.newaxis, :] < counts[:, np.newaxis]
-        grid = np.full((len(self), mask.shape[1], self._batch.dim), np.nan)
-        grid[mask] = values
-        return PaddedPoints(grid, mask)
+        ragged = RaggedPoints(values, offsets)
+        return ragged.padded() if padded else ragged
 
     def __reduce__(self) -> tuple[object, tuple[SplineBatch]]:
         # rebuilt from the batch and options where it is unpickled: the build is deterministic

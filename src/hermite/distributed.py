@@ -27,7 +27,7 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from hermite._spline_batch import as_path_index
+from hermite._spline_batch import as_path_index, refuse_outside
 from hermite._validation import (
     OUT_OF_RANGE,
     FloatArray,
@@ -36,7 +36,7 @@ from hermite._validation import (
     check_choice,
     check_derivative_order,
 )
-from hermite.batch import BatchTable, RaggedPoints, SplineBatch
+from hermite.batch import BatchTable, PaddedPoints, RaggedPoints, SplineBatch
 
 __all__ = ["Client", "SerialClient", "ShardedTable", "evenly_spaced_on", "sample_on"]
 
@@ -283,23 +283,26 @@ class ShardedTable:
         return f"ShardedTable(n_paths={self.n_paths}, dim={self.dim}, parts={self.parts})"
 
     def evenly_spaced(
-        self, n: int | None = None, spacing: float | None = None, nu: int = 0
-    ) -> RaggedPoints:
+        self, n: int | None = None, spacing: float | None = None, nu: int = 0,
+        padded: bool = False,
+    ) -> RaggedPoints | PaddedPoints:  # fmt: skip
         """Points at equal distances along every path, each shard's on its worker.
 
         Parameters
         ----------
-        n, spacing, nu
+        n, spacing, nu, padded
             As for :meth:`BatchTable.evenly_spaced <hermite.BatchTable.evenly_spaced>`.
 
         Returns
         -------
-        RaggedPoints
-            Values ``(K, dim)`` and offsets ``(n_paths + 1,)``, paths in the batch's order.
+        RaggedPoints or PaddedPoints
+            Values ``(K, dim)`` and offsets ``(n_paths + 1,)``, paths in the batch's order (or
+            padded with NaN, and their mask).
         """
         task = functools.partial(_evenly_spaced, n=n, spacing=spacing, nu=nu)
         parts = self._client.gather(self._client.map(task, self.futures))
-        return RaggedPoints.concatenate(parts)
+        ragged = RaggedPoints.concatenate(parts)
+        return ragged.padded() if padded else ragged
 
     def sample_by_distance(
         self,
@@ -347,24 +350,6 @@ class ShardedTable:
         """
         return self._route(path_index, d, None, out_of_range)
 
-    def _check_inside(
-        self, d: FloatArray, index: npt.NDArray[np.int64], shape: tuple[int, ...]
-    ) -> None:
-        """Refuse the first distance outside its open path, numbered as the caller numbers it.
-
-        (The shards would find it too, but name their own paths and positions.)
-        """
-        lengths = self.lengths[index]
-        outside = (d < 0.0) | (d > lengths)
-        if outside.any():
-            first = int(np.argmax(outside))
-            where = tuple(int(i) for i in np.unravel_index(first, shape))
-            raise ValueError(
-                f"`d` must lie in [0, {float(lengths[first])!r}] on open path "
-                f"{int(index[first])} with out_of_range='error', got {float(d[first])!r} at "
-                f"index {where}"
-            )
-
     def _route(
         self,
         path_index: npt.ArrayLike,
@@ -380,7 +365,8 @@ class ShardedTable:
         flat_d = distances.ravel()
         policy = self._out_of_range if out_of_range is None else out_of_range
         if check_choice(policy, "out_of_range", OUT_OF_RANGE) == "error" and not self._closed:
-            self._check_inside(flat_d, flat_index, distances.shape)
+            # on the client: the shards would name their own paths and positions
+            refuse_outside(flat_d, flat_index, self.lengths, distances.shape)
         owner = np.searchsorted(self.path_offsets, flat_index, side="right") - 1
         order = np.argsort(owner, kind="stable")
         bounds = np.searchsorted(owner[order], np.arange(self.parts + 1))
