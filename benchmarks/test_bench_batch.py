@@ -19,6 +19,7 @@ timed (numba's compilation or cache load is never timed).
 
 from __future__ import annotations
 
+import itertools
 import os
 
 import numpy as np
@@ -47,7 +48,7 @@ def _label(benchmark, group):
 @pytest.fixture(scope="module")
 def paths():
     points, offsets = random_paths(PATHS)
-    return points, offsets, [points[a:b] for a, b in zip(offsets[:-1], offsets[1:], strict=True)]
+    return points, offsets, [points[a:b] for a, b in itertools.pairwise(offsets)]
 
 
 def one_by_one(paths, options):
