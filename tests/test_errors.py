@@ -1382,6 +1382,12 @@ CASES = [
         esc("`points` and `tension` give tangents that overflow float64: scale the points down"),
         id="tangents-catmull-rom-overflow",
     ),
+    pytest.param(  # chords that overflow with alpha > 0: this error, not a RuntimeWarning
+        lambda: catmull_rom([[0.0], [1e308], [-1e308]], alpha=0.5),
+        ValueError,
+        esc("`points` and `tension` give tangents that overflow float64: scale the points down"),
+        id="tangents-catmull-rom-overflow-centripetal",
+    ),
     pytest.param(
         lambda: catmull_rom([[0.0], [1.0], [3.0]], tension=-1e308),
         ValueError,
@@ -1798,7 +1804,7 @@ CASES = [
         esc("`points` of path 1 are too close together for alpha=1.0: a chord of 5e-324 beside ")
         + esc("one of 1.0 gives knot spacings whose ratio overflows float64; merge the ")
         + esc("near-duplicate points or use a smaller alpha"),
-        id="batch_tangents-subnormal-knot-spacing",
+        id="tangents-subnormal-knot-spacing-in-a-batch",
     ),
     pytest.param(
         lambda: batch_tangents([THREE, THREE, [[0.0], [1e308], [-1e308]]], 0.0),

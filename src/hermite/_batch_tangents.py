@@ -10,15 +10,16 @@ NumPy operations over the whole batch and no Python loop over the paths.
 How it stays bitwise equal
 --------------------------
 Every formula below mirrors one of :mod:`hermite.tangents` (``_neighbour_chords``,
-``_barry_goldman``, ``_apply_end_condition``, ``_segment_tangents``, ``_check_knot_spacing``)
-or :mod:`hermite._bezier` (``power_coefficients``), written again here over the concatenated
-arrays with the same elementwise operations in the same order; ``tests/test_batch_tangents.py``
-proves them equal bit for bit against the one-path code. A NumPy ufunc gives each element the
-same result whatever the array's length, so gathering a path's rows out of the batch changes no
-bit. The repeated points an alpha > 0 path drops are dropped per path, by a mask over the whole
-batch: each path's kept points lie consecutively in one buffer (``kept``), and each kept point
-knows its neighbours there (the previous and next kept point of its own path, wrapping on a
-loop), so the open ends' phantom chords and a loop's wrap are index arrays, not per-path code.
+``_barry_goldman``, ``_apply_end_condition``, ``_segment_tangents``; the knot-spacing check is
+``check_knot_spacing`` itself) or :mod:`hermite._bezier` (``power_coefficients``), written here
+over the concatenated arrays with the same elementwise operations in the same order;
+``tests/test_batch_tangents.py`` proves them equal bit for bit against the one-path code. A
+NumPy ufunc gives each element the same result whatever the array's length, so gathering a
+path's rows out of the batch changes no bit. The repeated points an alpha > 0 path drops are
+dropped per path, by a mask over the whole batch: each path's kept points lie consecutively in
+one buffer (``kept``), and each kept point knows its neighbours there (the previous and next
+kept point of its own path, wrapping on a loop), so the open ends' phantom chords and a loop's
+wrap are index arrays, not per-path code.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import numpy.typing as npt
 
 from hermite._validation import FloatArray, scaled_norm
 from hermite.basis import HERMITE_MATRIX
+from hermite.tangents import check_knot_spacing
 
 __all__ = ["IntArray", "batch_coefficients"]
 
@@ -275,7 +277,9 @@ def _raise_first_failure(
     if by_tangent <= by_coefficient:
         path = by_tangent
         if exponent > 0.0:
-            _check_knot_spacing(points[offsets[path] : offsets[path + 1]], exponent, path)
+            check_knot_spacing(
+                points[offsets[path] : offsets[path + 1]], exponent, f" of path {path}"
+            )
         raise ValueError(
             f"`points` and `tension` of path {path} give tangents that overflow float64: "
             "scale the points down, or bring the shape parameters nearer 0"
@@ -292,20 +296,3 @@ def _raise_first_failure(
 def _path_of(segment_offsets: IntArray, segment: int) -> int:
     """The path segment ``segment`` belongs to."""
     return int(np.searchsorted(segment_offsets, segment, side="right")) - 1
-
-
-def _check_knot_spacing(knots: FloatArray, exponent: float, path: int) -> None:
-    """Name path ``path``'s tiny chords whose spacings overflow a ratio (as in tangents.py)."""
-    with np.errstate(over="ignore", invalid="ignore"):  # an overflowing chord: not this check
-        chords = scaled_norm(np.diff(knots, axis=0))[:, 0]
-    spacings = chords[chords > 0.0] ** exponent
-    if spacings.size < 2:
-        return
-    low, high = float(spacings.min()), float(spacings.max())
-    if low == 0.0 or not np.isfinite(high / low):
-        tiny = float(chords[chords > 0.0].min())
-        raise ValueError(
-            f"`points` of path {path} are too close together for alpha={exponent!r}: a chord "
-            f"of {tiny!r} beside one of {float(chords.max())!r} gives knot spacings whose "
-            "ratio overflows float64; merge the near-duplicate points or use a smaller alpha"
-        )

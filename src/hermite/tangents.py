@@ -140,13 +140,14 @@ def _barry_goldman(
     return slope * dt_out[:, np.newaxis], slope * dt_in[:, np.newaxis]
 
 
-def _check_knot_spacing(knots: FloatArray, exponent: float) -> None:
+def check_knot_spacing(knots: FloatArray, exponent: float, which: str = "") -> None:
     """Name tiny chords whose knot spacing ``|chord| ** alpha`` no ratio of floats can reach.
 
-    The tangents divide neighbouring spacings; a subnormal chord beside an ordinary one makes
-    that ratio overflow although no coordinate is large.
+    The tangents divide neighbouring spacings: a subnormal chord beside an ordinary one makes
+    their ratio overflow. ``which`` follows "`points`" in the message (" of path 17").
     """
-    chords = scaled_norm(np.diff(knots, axis=0))[:, 0]
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflowing chord: not this check
+        chords = scaled_norm(np.diff(knots, axis=0))[:, 0]
     spacings = chords[chords > 0.0] ** exponent
     if spacings.size < 2:
         return
@@ -154,9 +155,9 @@ def _check_knot_spacing(knots: FloatArray, exponent: float) -> None:
     if low == 0.0 or not np.isfinite(high / low):
         tiny = float(chords[chords > 0.0].min())
         raise ValueError(
-            f"`points` are too close together for alpha={exponent!r}: a chord of {tiny!r} "
-            f"beside one of {float(chords.max())!r} gives knot spacings whose ratio overflows "
-            "float64; merge the near-duplicate points or use a smaller alpha"
+            f"`points`{which} are too close together for alpha={exponent!r}: a chord of "
+            f"{tiny!r} beside one of {float(chords.max())!r} gives knot spacings whose ratio "
+            "overflows float64; merge the near-duplicate points or use a smaller alpha"
         )
 
 
@@ -260,7 +261,7 @@ def catmull_rom(
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
         tangents = _catmull_rom_tangents(knots, exponent, scale, closed, condition, given)
     if exponent > 0.0 and not np.isfinite(tangents).all():
-        _check_knot_spacing(knots, exponent)
+        check_knot_spacing(knots, exponent)
     _check_finite_tangents(tangents, "`points` and `tension`")
     return HermiteSpline(knots, tangents, closed=closed, out_of_range=mode)
 
