@@ -653,12 +653,20 @@ def test_finished_at_the_frame_that_reaches_the_end_of_a_profile():
         assert follower.finished == (frame == 300), frame
     assert follower.time == 10.0  # a compensated sum of the steps
     assert follower.distance == length
-    # and not early: a frame short, or the clock set an ulp below a tolerance's worth
-    early = Follower(table, profile=DistanceProfile([0, 10], [0, length]), mode="once")
+    # and not early: a frame short, or the clock set an ulp below a tolerance's worth (a linear
+    # profile, whose distance is below the end there too: "smooth" is flat at its end, so 8 ulps
+    # of time before it its distance rounds to the length or an ulp below, by machine)
+    early = Follower(
+        table, profile=DistanceProfile([0, 10], [0, length], easing="linear"), mode="once"
+    )
     early.time = 10.0 - 8 * math.ulp(10.0)
     early.step(0.0)
     assert not early.finished
     assert early.distance < length
+    flat = Follower(table, profile=DistanceProfile([0, 10], [0, length]), mode="once")
+    flat.time = 10.0 - 8 * math.ulp(10.0)
+    flat.step(0.0)
+    assert not flat.finished
 
 
 def test_finished_at_the_frame_that_reaches_the_end_by_speed():

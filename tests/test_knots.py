@@ -408,7 +408,9 @@ def test_edits_of_a_keyed_path_equal_a_rebuild(keys, closed):
         assert edited.spline == rebuilt
         table = ArcLengthTable(rebuilt)
         assert edited.table.length == pytest.approx(table.length, rel=1e-13)
-        d = np.linspace(0.0, table.length, 33)
+        # a loop's end is its start: the two lengths, equal to rounding, would put the last
+        # distance on either side of the seam, so a loop's distances stop short of it
+        d = np.linspace(0.0, table.length, 33, endpoint=not closed)
         np.testing.assert_allclose(edited.table.param_at(d), table.param_at(d), rtol=0,
                                    atol=1e-9 * (rebuilt.knots[-1] - rebuilt.knots[0]))  # fmt: skip
         assert len(edited.changed_segments) < rebuilt.n_segments or closed

@@ -293,7 +293,8 @@ def distance_at(buffer: FloatArray, u: FloatArray, out: FloatArray) -> int:
 
     Chord tables interpolate linearly between their nodes (the exact inverse of
     :func:`param_at`); certified tables add a 10-point Gauss-Legendre integral of the speed from
-    the interval's start. Returns the index of the first non-finite ``u``, or -1.
+    the interval's start (the curve's end gets the length exactly). Returns the index of the
+    first non-finite ``u``, or -1.
     """
     coefficients, u_nodes, s_nodes, _, _, segment_first = _unpack(buffer)
     closed = buffer[CLOSED] != 0.0
@@ -321,6 +322,8 @@ def _distance(coefficients: FloatArray, u_nodes: FloatArray, s_nodes: FloatArray
             low = middle
         else:
             high = middle - 1
+    if x >= u_nodes[low + 1]:  # the curve's end: its node's distance, exactly
+        return s_nodes[low + 1]
     start = u_nodes[low]
     if certified:
         half = 0.5 * (x - start)

@@ -283,6 +283,7 @@ def distance_at(buffer: FloatArray, u: FloatArray, out: FloatArray) -> int:
     x = segment + np.clip(t, 0.0, 1.0)
     j = np.clip(np.searchsorted(u_nodes, x, side="right") - 1, 0, s_nodes.size - 2)
     start = u_nodes[j]
+    at_end = x >= u_nodes[j + 1]  # the curve's end: its node's distance, exactly
     if bool(buffer[layout.CERTIFIED]):
         half = 0.5 * (x - start)
         nodes = (
@@ -295,6 +296,7 @@ def distance_at(buffer: FloatArray, u: FloatArray, out: FloatArray) -> int:
         span = u_nodes[j + 1] - start
         fraction = np.where(span > 0.0, (x - start) / np.where(span > 0, span, 1.0), 0.0)
         out[:] = s_nodes[j] + fraction * (s_nodes[j + 1] - s_nodes[j])
+    out[at_end] = s_nodes[j + 1][at_end]
     return -1
 
 
