@@ -27,13 +27,12 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from hermite._validation import FloatArray, scaled_norm
+from hermite._validation import FloatArray, IntArray, scaled_norm
 from hermite.basis import HERMITE_MATRIX
 from hermite.tangents import check_knot_spacing
 
-__all__ = ["IntArray", "batch_coefficients"]
+__all__ = ["batch_coefficients"]
 
-IntArray = npt.NDArray[np.int64]
 _Index = npt.NDArray[np.intp]
 
 _END_CONDITIONS = ("extrapolate", "natural", "clamped")
