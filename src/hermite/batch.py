@@ -346,7 +346,6 @@ class BatchTable:
                     f"`n` must be in [1, {_MAX_POINTS // len(self)}] for {len(self)} paths (at "
                     f"most {_MAX_POINTS} points in all), got {n!r}"
                 )
-            counts = np.full(len(self), int(n))
             # np.linspace(0, length, n, endpoint=not closed) per path, operation for operation
             div = n if closed else n - 1
             k = np.tile(np.arange(float(n)), len(self)).reshape(len(self), n)
