@@ -427,7 +427,11 @@ def test_the_command_prints_the_url_serves_and_stops_on_ctrl_c(tmp_path):
         port = int(url.rsplit(":", 1)[1].strip("/"))
         connection = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
         connection.request("GET", "/api/start")
-        assert connection.getresponse().status == 200
+        response = connection.getresponse()
+        assert response.status == 200
+        # read the body before closing: a close with its bytes unread resets the connection,
+        # and the server's keep-alive read then prints a ConnectionResetError (seen once in CI)
+        response.read()
         connection.close()
         for _ in range(100):
             if opened.exists() and opened.read_text():
